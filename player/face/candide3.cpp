@@ -12,8 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "player/face/face.h"
-#include "player/face/fap_units.h"
+#include "player/face/mesh_face.h"
 
 namespace fapx {
 namespace {
@@ -279,25 +278,12 @@ bool is_point_name(std::string_view name) {
   return true;
 }
 
-class CandideFace final : public Face {
+class CandideFace final : public MeshFace {
  public:
   CandideFace(const WfmModel& model, const std::string& source);
-  const Mesh& neutral() const override { return neutral_; }
-  const std::map<std::string, Eigen::Vector3f>& feature_points() const override {
-    return feature_points_;
-  }
-  const std::map<std::string, std::uint32_t>& feature_vertices() const override {
-    return feature_vertices_;
-  }
-  const FapuValues& fapu() const override { return fapu_; }
   void deform(const FapFrame& frame, Mesh& out) const override;
 
  private:
-  Mesh neutral_;
-  std::map<std::string, Eigen::Vector3f> feature_points_;
-  std::map<std::string, std::uint32_t> feature_vertices_;
-  FapuValues fapu_;
-  FapUnits units_;
   Eigen::Vector3f pivot_;
 };
 

@@ -8,8 +8,7 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "player/face/face.h"
-#include "player/face/fap_units.h"
+#include "player/face/mesh_face.h"
 
 namespace fapx {
 namespace {
@@ -330,17 +329,9 @@ std::vector<float> head_columns(int count) {
   return phis;
 }
 
-class DefaultFace final : public Face {
+class DefaultFace final : public MeshFace {
  public:
   DefaultFace();
-  const Mesh& neutral() const override { return neutral_; }
-  const std::map<std::string, Eigen::Vector3f>& feature_points() const override {
-    return feature_points_;
-  }
-  const std::map<std::string, std::uint32_t>& feature_vertices() const override {
-    return feature_vertices_;
-  }
-  const FapuValues& fapu() const override { return fapu_; }
   void deform(const FapFrame& frame, Mesh& out) const override;
 
  private:
@@ -381,11 +372,6 @@ class DefaultFace final : public Face {
   void deform_lid(const Lid& lid, const FapFrame& frame, std::vector<Eigen::Vector3f>& out) const;
 
   Builder b_;
-  Mesh neutral_;
-  std::map<std::string, Eigen::Vector3f> feature_points_;
-  std::map<std::string, std::uint32_t> feature_vertices_;
-  FapuValues fapu_;
-  FapUnits units_;
   std::vector<Eye> eyes_;
   std::vector<Lid> lids_;
   std::vector<std::uint32_t> rigid_head_;  // vertices that turn fully with the head
