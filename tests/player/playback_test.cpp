@@ -178,14 +178,13 @@ TEST(RenderJob, ParsesSizesRangesAndPatterns) {
 TEST(RenderJob, WritesPngFramesAndY4m) {
   const fs::path dir = temp_dir();
   write_fap_file(dir / "t.fap", test_track(6, 12.5));
-  RenderJob job;
-  job.input = dir / "t.fap";
-  job.output = (dir / "f_%02d.png").string();
-  job.width = 48;
-  job.height = 36;
-  job.first = 2;
-  job.last = 4;
-  job.quiet = true;
+  RenderJob job{.input = dir / "t.fap",
+                .output = (dir / "f_%02d.png").string(),
+                .width = 48,
+                .height = 36,
+                .first = 2,
+                .last = 4,
+                .quiet = true};
   EXPECT_EQ(run_render_job(job), 2);
   EXPECT_FALSE(fs::exists(dir / "f_01.png"));
   EXPECT_FALSE(fs::exists(dir / "f_04.png"));
@@ -216,15 +215,14 @@ TEST(RenderJob, DrawsCandide3FromSharedData) {
   const fs::path wfm = data / "faces" / "candide3" / "candide3.wfm";
   const fs::path dir = temp_dir();
   write_fap_file(dir / "t.fap", test_track(8, 25));
-  RenderJob job;
-  job.input = dir / "t.fap";
-  job.output = (dir / "c_%d.png").string();
-  job.width = 80;
-  job.height = 60;
-  job.face = wfm.string();
-  job.quiet = true;
-  job.first = 0;
-  job.last = 8;
+  RenderJob job{.input = dir / "t.fap",
+                .output = (dir / "c_%d.png").string(),
+                .width = 80,
+                .height = 60,
+                .first = 0,
+                .last = 8,
+                .face = wfm.string(),
+                .quiet = true};
   EXPECT_EQ(run_render_job(job), 8);
   const Image first = read_png(dir / "c_0.png");
   const Image last = read_png(dir / "c_7.png");

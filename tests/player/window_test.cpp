@@ -99,14 +99,13 @@ TEST_F(WindowTest, ScreenshotMatchesTheHeadlessRender) {
                        " --size 160x120 --no-overlay --screenshot-at 12 --screenshot-file " +
                        shot.string() + " --quit-after 2>&1");
   ASSERT_EQ(code, 0);
-  RenderJob job;
-  job.input = dir_ / "track.fap";
-  job.output = (dir_ / "ref_%02d.png").string();
-  job.width = 160;
-  job.height = 120;
-  job.first = 12;
-  job.last = 13;
-  job.quiet = true;
+  RenderJob job{.input = dir_ / "track.fap",
+                .output = (dir_ / "ref_%02d.png").string(),
+                .width = 160,
+                .height = 120,
+                .first = 12,
+                .last = 13,
+                .quiet = true};
   run_render_job(job);
   const Image window = read_png(shot);
   const Image headless = read_png(dir_ / "ref_12.png");
