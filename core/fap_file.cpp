@@ -305,6 +305,19 @@ std::optional<FapFrame> FapReader::next(long* frame_number) {
 
 const std::vector<std::string>& FapReader::warnings() const { return impl_->warnings; }
 
+namespace {
+
+// Large tracks fill tens of MB of frames; in 4 KiB pages the first touch of each page (a
+// fault) costs more than parsing it. Huge pages where the kernel offers them on request.
+void advise_huge_pages(void* data, size_t bytes) {
+  constexpr std::uintptr_t kHugePage = 2u << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHugePage - 1) & ~(kHugePage - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHugePage - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
+}  // namespace
+
 FapReadResult read_all(FapReader& reader) {
   FapReadResult result;
   Track& track = result.track;
@@ -313,10 +326,12 @@ FapReadResult read_all(FapReader& reader) {
   track.fps = reader.header().fps;
   if (reader.header().declared_frames > 0 && reader.header().declared_frames < 10'000'000) {
     track.frames.reserve(static_cast<size_t>(reader.header().declared_frames));
+    advise_huge_pages(track.frames.data(), track.frames.capacity() * sizeof(FapFrame));
   }
   bool sequential = true;
   long number = 0;
   std::vector<long> numbers;
+  numbers.reserve(track.frames.capacity());
   // Parse in place at the end of the vector: a frame is ~600 bytes, copies show in profiles.
   while (reader.impl_->next_into(track.frames.emplace_back(), &number)) {
     numbers.push_back(number);
@@ -346,7 +361,7 @@ FapReadResult read_fap_file(const std::filesystem::path& path) {
     return read_fap(in, path.string());
   }
   const size_t size = static_cast<size_t>(info.st_size);
-  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   ::close(fd);
   if (mapped == MAP_FAILED) throw Error(path.string() + ": cannot map for reading");
   struct Unmap {
