@@ -22,6 +22,6 @@ add_library(fapx_patterns STATIC
   ${FAPX_DEFAULT_FAPP_INC})
 add_library(fapx::patterns ALIAS fapx_patterns)
 target_include_directories(fapx_patterns PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(fapx_patterns PUBLIC fapx_core Eigen3::Eigen)
+target_link_libraries(fapx_patterns PUBLIC fapx_core Eigen3::Eigen Threads::Threads)
 
 add_subdirectory(import)

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
+#include <thread>
 
 #include "core/error.h"
+#include "patterns/two_way.h"
 
 namespace fapx {
 
@@ -40,20 +43,32 @@ CondensedDistances condensed_distances(const SampleMatrix& samples) {
   CondensedDistances d(n < 2 ? 0 : n * (n - 1) / 2);
   // FAP-major copy, so the inner loop runs over consecutive samples and vectorizes.
   const Eigen::MatrixXd by_fap = samples;  // column-major: column k holds FAP k of all samples
-  std::vector<double> sum(n);
-  std::size_t out = 0;
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    std::fill(sum.begin() + static_cast<std::ptrdiff_t>(i + 1), sum.end(), 0.0);
-    for (std::size_t k = 0; k < m; ++k) {
-      const double* column = by_fap.data() + k * n;
-      const double xi = column[i];
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double diff = column[j] - xi;
-        sum[j] += diff * diff;
+  auto rows = [&](std::size_t first, std::size_t last) {
+    std::vector<double> sum(n);
+    std::size_t out = first < last ? condensed_index(n, first, first + 1) : 0;
+    for (std::size_t i = first; i < last; ++i) {
+      std::fill(sum.begin() + static_cast<std::ptrdiff_t>(i + 1), sum.end(), 0.0);
+      for (std::size_t k = 0; k < m; ++k) {
+        const double* column = by_fap.data() + k * n;
+        const double xi = column[i];
+        for (std::size_t j = i + 1; j < n; ++j) {
+          const double diff = column[j] - xi;
+          sum[j] += diff * diff;
+        }
       }
+      for (std::size_t j = i + 1; j < n; ++j) d[out++] = std::sqrt(sum[j]);
     }
-    for (std::size_t j = i + 1; j < n; ++j) d[out++] = std::sqrt(sum[j]);
+  };
+  if (n < 2048) {
+    rows(0, n > 0 ? n - 1 : 0);
+    return d;
   }
+  // Two threads, each half of the entries: rows 0..split hold half of them when
+  // (n - split)^2 = n^2 / 2.
+  const auto split = static_cast<std::size_t>(static_cast<double>(n) * (1.0 - std::sqrt(0.5)));
+  std::thread second([&] { rows(split, n - 1); });
+  rows(0, split);
+  second.join();
   return d;
 }
 
@@ -92,7 +107,8 @@ void relabel(std::vector<Merge>& merges, std::size_t n) {
 }  // namespace
 
 std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
-                                 const std::function<void(std::size_t)>* progress) {
+                                 const std::function<void(std::size_t)>* progress,
+                                 std::size_t two_threads_from) {
   if (n < 2) return {};
   if (d.size() != n * (n - 1) / 2) throw Error("upgma_linkage: distance matrix size mismatch");
   // Slot s holds the current cluster that contains sample s; size 0 marks a merged slot.
@@ -112,6 +128,8 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
   // unsigned arithmetic makes the sum exact, and no pointer is formed from it.
   auto row_offset = [n](std::size_t i) { return condensed_index(n, i, i + 1) - (i + 1); };
 
+  std::optional<TwoWay> threads;
+  if (n >= two_threads_from) threads.emplace();
   while (merges.size() < n - 1) {
     if (chain.empty()) chain.push_back(active.front());
     std::size_t x = 0;
@@ -127,22 +145,41 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
         best = distance(x, y);
       }
       // Column part (j < x, strided) then row part (j > x, contiguous), in increasing j
-      // so the first strict minimum wins as in a single pass.
+      // so the first strict minimum wins as in a single pass. Large scans run in two
+      // halves on two threads; the second half wins only when strictly nearer, which is
+      // the single pass's answer.
       const auto split = std::lower_bound(active.begin(), active.end(), x);
-      for (auto it = active.begin(); it != split; ++it) {
-        const std::size_t j = *it;
-        const double dist = d[condensed_index(n, j, x)];
-        if (dist < best) {
-          best = dist;
-          y = j;
-        }
-      }
       const std::size_t row = row_offset(x);
-      for (auto it = split + 1; it < active.end(); ++it) {
-        const double dist = d[row + *it];
-        if (dist < best) {
-          best = dist;
-          y = *it;
+      auto scan = [&](std::size_t from, std::size_t to, double& part_best, std::size_t& part_y) {
+        for (std::size_t a = from; a < to; ++a) {
+          const std::size_t j = active[a];
+          if (j == x) continue;
+          const double dist = j < x ? d[condensed_index(n, j, x)] : d[row + j];
+          if (dist < part_best) {
+            part_best = dist;
+            part_y = j;
+          }
+        }
+      };
+      const std::size_t count = active.size();
+      if (count < two_threads_from) {
+        const auto x_at = static_cast<std::size_t>(split - active.begin());
+        scan(0, x_at, best, y);
+        scan(x_at + 1, count, best, y);
+      } else {
+        double second_best = std::numeric_limits<double>::infinity();
+        std::size_t second_y = n;
+        auto job = [&](int part) {
+          if (part == 0) {
+            scan(0, count / 2, best, y);
+          } else {
+            scan(count / 2, count, second_best, second_y);
+          }
+        };
+        threads->run(job);
+        if (second_best < best) {
+          best = second_best;
+          y = second_y;
         }
       }
       if (chain.size() >= 2 && y == chain[chain.size() - 2]) break;
@@ -172,25 +209,39 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       // non-monotone, which the sorted merge list relies on.
       return std::max(best, (nx * dx + ny * dy) / (nx + ny));
     };
-    for (auto it = active.begin(); it != mid_begin; ++it) {
-      if (*it == lo) continue;
-      double& dyk = d[condensed_index(n, *it, y)];
-      dyk = merged(d[condensed_index(n, *it, x)], dyk);
-    }
-    for (auto it = mid_begin; it != mid_end; ++it) {
-      const std::size_t k = *it;
-      double& in_row = d[row_lo + k];                    // entry (lo, k)
-      double& in_column = d[condensed_index(n, k, hi)];  // entry (k, hi)
-      if (y == lo) {
-        in_row = merged(in_column, in_row);
-      } else {
-        in_column = merged(in_row, in_column);
+    const auto mid_first = static_cast<std::size_t>(mid_begin - active.begin());
+    const auto mid_last = static_cast<std::size_t>(mid_end - active.begin());
+    // The update of the active entries at positions [from, to): three plain loops over
+    // the parts of that range below lo, between lo and hi, and above hi.
+    auto update = [&](std::size_t from, std::size_t to) {
+      for (std::size_t a = from; a < std::min(to, mid_first); ++a) {
+        const std::size_t k = active[a];
+        if (k == lo) continue;
+        double& dyk = d[condensed_index(n, k, y)];
+        dyk = merged(d[condensed_index(n, k, x)], dyk);
       }
-    }
-    for (auto it = mid_end; it != active.end(); ++it) {
-      const std::size_t k = *it;
-      if (k == hi) continue;
-      d[row_y + k] = merged(d[row_x + k], d[row_y + k]);
+      for (std::size_t a = std::max(from, mid_first); a < std::min(to, mid_last); ++a) {
+        const std::size_t k = active[a];
+        double& in_row = d[row_lo + k];                    // entry (lo, k)
+        double& in_column = d[condensed_index(n, k, hi)];  // entry (k, hi)
+        if (y == lo) {
+          in_row = merged(in_column, in_row);
+        } else {
+          in_column = merged(in_row, in_column);
+        }
+      }
+      for (std::size_t a = std::max(from, mid_last); a < to; ++a) {
+        const std::size_t k = active[a];
+        if (k == hi) continue;
+        d[row_y + k] = merged(d[row_x + k], d[row_y + k]);
+      }
+    };
+    const std::size_t count = active.size();
+    if (count < two_threads_from) {
+      update(0, count);
+    } else {
+      auto job = [&](int part) { part == 0 ? update(0, count / 2) : update(count / 2, count); };
+      threads->run(job);
     }
     if (progress && (merges.size() % 1024 == 0 || merges.size() == n - 1)) {
       (*progress)(merges.size());

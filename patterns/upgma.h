@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <functional>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace fapx {
@@ -38,6 +39,16 @@ struct HugePageAllocator {
   HugePageAllocator(const HugePageAllocator<U>&) {}
   T* allocate(std::size_t count);
   void deallocate(T* p, std::size_t) { std::free(p); }
+  // Default-initialises (no zero fill): the distances are written once, by the threads
+  // that compute them, and the first touch of each page happens there.
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
   bool operator==(const HugePageAllocator&) const = default;
 };
 using CondensedDistances = std::vector<double, HugePageAllocator<double>>;
@@ -54,8 +65,12 @@ inline std::size_t condensed_index(std::size_t n, std::size_t i, std::size_t j) 
 // Average-linkage dendrogram of n items from their condensed distances (consumed: the
 // matrix is overwritten by the cluster distances). Merges in non-decreasing height, in
 // SciPy's layout and labelling. progress (optional) is called with merges done so far.
+// While at least two_threads_from clusters are active, the scans and updates run on two
+// threads (the result is the same; below that the hand-off costs more than it saves).
+inline constexpr std::size_t kUpgmaTwoThreadsFrom = 4096;
 std::vector<Merge> upgma_linkage(CondensedDistances&& condensed, std::size_t n,
-                                 const std::function<void(std::size_t)>* progress = nullptr);
+                                 const std::function<void(std::size_t)>* progress = nullptr,
+                                 std::size_t two_threads_from = kUpgmaTwoThreadsFrom);
 std::vector<Merge> upgma_linkage(const SampleMatrix& samples);
 
 // The horizontal cut leaving `clusters` clusters (1 <= clusters <= n): applies the first

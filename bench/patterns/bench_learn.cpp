@@ -2,6 +2,7 @@
 //   bench_learn [SIZES...]          default: 20000 50000 (8 FAPs); each size in its own process
 //   bench_learn --write N FILE      writes the N-sample data set as CSV (for scipy_compare.sh)
 //   bench_learn --linkage N FILE    writes our merge list for it (SciPy layout, CSV)
+//   bench_learn --one-thread SIZES  the linkage on one thread (distances still use two)
 // Targets (issue 3): 20,000 samples in < 10 s, 50,000 in < 60 s on the 2-core machine.
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -57,6 +58,9 @@ double cpu_seconds() {
          1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
+// --one-thread: the linkage on one thread throughout (to see what the second one gives).
+std::size_t g_two_threads_from = fapx::kUpgmaTwoThreadsFrom;
+
 void run(long n) {
   const SampleMatrix x = make_samples(n);
   const auto start = std::chrono::steady_clock::now();
@@ -70,7 +74,8 @@ void run(long n) {
   c = cpu_seconds();
 
   t = std::chrono::steady_clock::now();
-  const std::vector<fapx::Merge> merges = fapx::upgma_linkage(std::move(d), static_cast<size_t>(n));
+  const std::vector<fapx::Merge> merges =
+      fapx::upgma_linkage(std::move(d), static_cast<size_t>(n), nullptr, g_two_threads_from);
   const double t_linkage = seconds_since(t);
   const double c_linkage = cpu_seconds() - c;
   c = cpu_seconds();
@@ -124,7 +129,13 @@ int main(int argc, char** argv) {
     return out ? 0 : 1;
   }
   std::vector<long> sizes;
-  for (int i = 1; i < argc; ++i) sizes.push_back(std::atol(argv[i]));
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--one-thread") {
+      g_two_threads_from = SIZE_MAX;
+    } else {
+      sizes.push_back(std::atol(argv[i]));
+    }
+  }
   if (sizes.empty()) sizes = {20000, 50000};
   for (long n : sizes) {
     if (n < 2) {

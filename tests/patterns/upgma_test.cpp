@@ -163,8 +163,32 @@ TEST(Upgma, AgreesWithNaiveReferenceOnRandomData) {
       }
     }
     SCOPED_TRACE(testing::Message() << c.samples << " samples, " << c.faps << " FAPs");
-    expect_same_dendrogram(upgma_linkage(x), naive_upgma(x));
+    const std::vector<Merge> naive = naive_upgma(x);
+    expect_same_dendrogram(upgma_linkage(x), naive);
+    // The two-thread scans and updates (used from kUpgmaTwoThreadsFrom clusters on),
+    // forced here from the first merge: the same dendrogram.
+    const auto n = static_cast<std::size_t>(c.samples);
+    expect_same_dendrogram(upgma_linkage(condensed_distances(x), n, nullptr, 2), naive);
   }
+}
+
+// Large enough for two-thread distances; the merge lists of one and two threads agree.
+TEST(Upgma, TwoThreadsGiveTheSameDendrogramAsOne) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  SampleMatrix x(2200, 4);
+  for (Eigen::Index i = 0; i < x.rows(); ++i)
+    for (Eigen::Index k = 0; k < x.cols(); ++k) x(i, k) = 10.0 * noise(rng);
+  const CondensedDistances d = condensed_distances(x);
+  for (Eigen::Index i = 0; i + 1 < x.rows(); i += 97)
+    for (Eigen::Index j = i + 1; j < x.rows(); j += 89)
+      ASSERT_NEAR(
+          d[condensed_index(2200, static_cast<std::size_t>(i), static_cast<std::size_t>(j))],
+          sample_distance(x, i, j), 1e-12 * sample_distance(x, i, j));
+  const std::vector<Merge> one = upgma_linkage(CondensedDistances(d), 2200, nullptr, SIZE_MAX);
+  const std::vector<Merge> two = upgma_linkage(CondensedDistances(d), 2200, nullptr, 2);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t k = 0; k < one.size(); ++k) ASSERT_EQ(one[k], two[k]) << "merge " << k;
 }
 
 TEST(Upgma, ProgressReportsEveryMerge) {
