@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -106,6 +107,56 @@ void relabel(std::vector<Merge>& merges, std::size_t n) {
 
 }  // namespace
 
+namespace {
+
+// What is known of the part of column x above the diagonal, min over active j < x of
+// d(j, x): exactly (value and first row holding it), or only a lower bound. Reading the
+// column is strided (one cache line per entry), so a chain step reads it only when the
+// bound does not already rule the column out.
+struct ColumnMin {
+  double value = std::numeric_limits<double>::infinity();
+  std::uint32_t row = 0;
+  bool exact = true;
+
+  // Entry at row y became m (and row x, if removed_x, left the column).
+  void update(bool removed_x, std::size_t x, std::size_t y, double m) {
+    if (!exact) {
+      if (m < value) *this = {m, static_cast<std::uint32_t>(y), true};  // the others are >= bound
+      return;
+    }
+    if ((removed_x && row == x) || row == y) {
+      // The minimum's own entry left or changed: the others are still >= value.
+      if (m < value || (row == y && m == value)) {
+        *this = {m, static_cast<std::uint32_t>(y), true};
+      } else {
+        exact = false;
+      }
+    } else if (m < value || (m == value && y < row)) {
+      *this = {m, static_cast<std::uint32_t>(y), true};
+    }
+  }
+  void remove(std::size_t x) {
+    if (exact && row == x) exact = false;
+  }
+};
+
+struct Nearest {
+  double value = std::numeric_limits<double>::infinity();
+  std::size_t index = 0;
+  // Keeps the first strict minimum, as one pass in increasing index would.
+  void offer(double v, std::size_t i) {
+    if (v < value) {
+      value = v;
+      index = i;
+    }
+  }
+  void after(const Nearest& later) {
+    if (later.value < value) *this = later;
+  }
+};
+
+}  // namespace
+
 std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
                                  const std::function<void(std::size_t)>* progress,
                                  std::size_t two_threads_from) {
@@ -130,6 +181,45 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
 
   std::optional<TwoWay> threads;
   if (n >= two_threads_from) threads.emplace();
+  // Runs body(from, to) over positions [0, count) of active: in two halves on two
+  // threads when count is large.
+  auto for_positions = [&](std::size_t count, auto&& body) {
+    if (count < two_threads_from || !threads) {
+      body(0, count, 0);
+    } else {
+      auto job = [&](int part) {
+        if (part == 0) {
+          body(0, count / 2, 0);
+        } else {
+          body(count / 2, count, 1);
+        }
+      };
+      threads->run(job);
+    }
+  };
+
+  // Exact column minima to start with: one contiguous pass over the rows.
+  std::vector<ColumnMin> column(n);
+  {
+    auto columns = [&](std::size_t from, std::size_t to, int) {
+      for (std::size_t i = 0; i + 1 < to; ++i) {
+        const double* entries = d.data() + row_offset(i);
+        for (std::size_t j = std::max(i + 1, from); j < to; ++j) {
+          if (entries[j] < column[j].value)
+            column[j] = {entries[j], static_cast<std::uint32_t>(i), true};
+        }
+      }
+    };
+    // Column j holds j entries: the split at n / sqrt(2) halves the work.
+    const auto split = static_cast<std::size_t>(static_cast<double>(n) * std::sqrt(0.5));
+    if (!threads) {
+      columns(0, n, 0);
+    } else {
+      auto job = [&](int part) { part == 0 ? columns(0, split, 0) : columns(split, n, 1); };
+      threads->run(job);
+    }
+  }
+
   while (merges.size() < n - 1) {
     if (chain.empty()) chain.push_back(active.front());
     std::size_t x = 0;
@@ -144,43 +234,38 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
         y = chain[chain.size() - 2];
         best = distance(x, y);
       }
-      // Column part (j < x, strided) then row part (j > x, contiguous), in increasing j
-      // so the first strict minimum wins as in a single pass. Large scans run in two
-      // halves on two threads; the second half wins only when strictly nearer, which is
-      // the single pass's answer.
-      const auto split = std::lower_bound(active.begin(), active.end(), x);
+      // The answer of one pass in increasing j (column part j < x, then row part j > x)
+      // keeping the first strict minimum below best.
+      const auto x_at = static_cast<std::size_t>(std::lower_bound(active.begin(), active.end(), x) -
+                                                 active.begin());
       const std::size_t row = row_offset(x);
-      auto scan = [&](std::size_t from, std::size_t to, double& part_best, std::size_t& part_y) {
-        for (std::size_t a = from; a < to; ++a) {
-          const std::size_t j = active[a];
-          if (j == x) continue;
-          const double dist = j < x ? d[condensed_index(n, j, x)] : d[row + j];
-          if (dist < part_best) {
-            part_best = dist;
-            part_y = j;
-          }
+      const std::size_t after = active.size() - x_at - 1;
+      std::array<Nearest, 2> row_part;
+      for_positions(after, [&](std::size_t from, std::size_t to, int part) {
+        for (std::size_t a = x_at + 1 + from; a < x_at + 1 + to; ++a)
+          row_part[static_cast<std::size_t>(part)].offer(d[row + active[a]], active[a]);
+      });
+      row_part[0].after(row_part[1]);
+      ColumnMin& own = column[x];
+      // The column can win only with an entry < best and <= the row part's minimum.
+      if (!own.exact && own.value < best && own.value <= row_part[0].value) {
+        std::array<Nearest, 2> column_part;
+        for_positions(x_at, [&](std::size_t from, std::size_t to, int part) {
+          for (std::size_t a = from; a < to; ++a)
+            column_part[static_cast<std::size_t>(part)].offer(d[condensed_index(n, active[a], x)],
+                                                              active[a]);
+        });
+        column_part[0].after(column_part[1]);
+        own = {column_part[0].value, static_cast<std::uint32_t>(column_part[0].index), true};
+      }
+      if (own.exact && own.value <= row_part[0].value) {
+        if (own.value < best) {
+          best = own.value;
+          y = own.row;
         }
-      };
-      const std::size_t count = active.size();
-      if (count < two_threads_from) {
-        const auto x_at = static_cast<std::size_t>(split - active.begin());
-        scan(0, x_at, best, y);
-        scan(x_at + 1, count, best, y);
-      } else {
-        double second_best = std::numeric_limits<double>::infinity();
-        std::size_t second_y = n;
-        auto job = [&](int part) {
-          if (part == 0) {
-            scan(0, count / 2, best, y);
-          } else {
-            scan(count / 2, count, second_best, second_y);
-          }
-        };
-        threads->run(job);
-        if (second_best < best) {
-          best = second_best;
-          y = second_y;
-        }
+      } else if (row_part[0].value < best) {
+        best = row_part[0].value;
+        y = row_part[0].index;
       }
       if (chain.size() >= 2 && y == chain[chain.size() - 2]) break;
       chain.push_back(static_cast<std::uint32_t>(y));
@@ -202,23 +287,29 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
     const std::size_t row_x = row_offset(x);
     const std::size_t row_y = row_offset(y);
     const std::size_t row_lo = row_offset(lo);
-    const auto mid_begin = std::upper_bound(active.begin(), active.end(), lo);
-    const auto mid_end = std::lower_bound(mid_begin, active.end(), hi);
+    const auto mid_first = static_cast<std::size_t>(
+        std::upper_bound(active.begin(), active.end(), lo) - active.begin());
+    const auto mid_last = static_cast<std::size_t>(
+        std::lower_bound(active.begin() + static_cast<std::ptrdiff_t>(mid_first), active.end(),
+                         hi) -
+        active.begin());
     auto merged = [&](double dx, double dy) {
       // A weighted mean of two values >= best; max() keeps rounding from making the tree
       // non-monotone, which the sorted merge list relies on.
       return std::max(best, (nx * dx + ny * dy) / (nx + ny));
     };
-    const auto mid_first = static_cast<std::size_t>(mid_begin - active.begin());
-    const auto mid_last = static_cast<std::size_t>(mid_end - active.begin());
-    // The update of the active entries at positions [from, to): three plain loops over
-    // the parts of that range below lo, between lo and hi, and above hi.
-    auto update = [&](std::size_t from, std::size_t to) {
+    // Column y is rewritten whole (its entries j < y are all updated here): its minimum
+    // comes out of the update exactly.
+    std::array<Nearest, 2> column_y;
+    for_positions(active.size(), [&](std::size_t from, std::size_t to, int part) {
+      Nearest& own_y = column_y[static_cast<std::size_t>(part)];
       for (std::size_t a = from; a < std::min(to, mid_first); ++a) {
         const std::size_t k = active[a];
         if (k == lo) continue;
         double& dyk = d[condensed_index(n, k, y)];
         dyk = merged(d[condensed_index(n, k, x)], dyk);
+        own_y.offer(dyk, k);
+        // Column k (k < x, y) holds neither entry.
       }
       for (std::size_t a = std::max(from, mid_first); a < std::min(to, mid_last); ++a) {
         const std::size_t k = active[a];
@@ -226,23 +317,23 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
         double& in_column = d[condensed_index(n, k, hi)];  // entry (k, hi)
         if (y == lo) {
           in_row = merged(in_column, in_row);
+          column[k].update(false, x, y, in_row);
         } else {
           in_column = merged(in_row, in_column);
+          own_y.offer(in_column, k);
+          column[k].remove(x);
         }
       }
       for (std::size_t a = std::max(from, mid_last); a < to; ++a) {
         const std::size_t k = active[a];
         if (k == hi) continue;
-        d[row_y + k] = merged(d[row_x + k], d[row_y + k]);
+        double& dyk = d[row_y + k];
+        dyk = merged(d[row_x + k], dyk);
+        column[k].update(true, x, y, dyk);
       }
-    };
-    const std::size_t count = active.size();
-    if (count < two_threads_from) {
-      update(0, count);
-    } else {
-      auto job = [&](int part) { part == 0 ? update(0, count / 2) : update(count / 2, count); };
-      threads->run(job);
-    }
+    });
+    column_y[0].after(column_y[1]);
+    column[y] = {column_y[0].value, static_cast<std::uint32_t>(column_y[0].index), true};
     if (progress && (merges.size() % 1024 == 0 || merges.size() == n - 1)) {
       (*progress)(merges.size());
     }
