@@ -20,6 +20,13 @@ std::string hex64(std::uint64_t v) {
   return text;
 }
 
+// The codebook_id of a stream header; the codebook's own 64-bit hash ends in these digits.
+std::string hex32(std::uint32_t v) {
+  char text[9];
+  std::snprintf(text, sizeof text, "%08x", static_cast<unsigned>(v));
+  return text;
+}
+
 std::string frame_range(std::uint64_t first, std::uint64_t last) {
   return first == last ? "frame " + std::to_string(first)
                        : "frames " + std::to_string(first) + ".." + std::to_string(last);
@@ -94,19 +101,19 @@ struct StreamDecoder::Impl {
     const Codebook* codebook = nullptr;
     if (h.codebook_embedded()) {
       embedded = parse_codebook(h.codebook, source + " (embedded codebook)");
-      if (codebook_hash(embedded) != h.codebook_hash)
+      if (codec::codebook_id_of(codebook_hash(embedded)) != h.codebook_id)
         throw Error(source + ": byte " + std::to_string(offset()) +
-                    ": embedded codebook does not match codebook_hash " + hex64(h.codebook_hash));
+                    ": embedded codebook does not match codebook_id " + hex32(h.codebook_id));
       codebook = &embedded;
     } else if (options.external) {
-      if (codebook_hash(*options.external) != h.codebook_hash)
-        throw Error(source + ": stream needs codebook " + hex64(h.codebook_hash) +
+      if (codec::codebook_id_of(codebook_hash(*options.external)) != h.codebook_id)
+        throw Error(source + ": stream needs codebook " + hex32(h.codebook_id) +
                     ", the codebook given is " + hex64(codebook_hash(*options.external)));
       codebook = options.external;
     } else {
       const Codebook& fallback = default_codebook();
-      if (codebook_hash(fallback) != h.codebook_hash)
-        throw Error(source + ": stream needs codebook " + hex64(h.codebook_hash) +
+      if (codec::codebook_id_of(codebook_hash(fallback)) != h.codebook_id)
+        throw Error(source + ": stream needs codebook " + hex32(h.codebook_id) +
                     ", which is not the default codebook (" + hex64(codebook_hash(fallback)) +
                     "): give it with --codebook");
       codebook = &fallback;
@@ -128,7 +135,7 @@ struct StreamDecoder::Impl {
     if (h.quant_mode == wire::kQuantModeMaxError) d.max_error = h.max_error;
     d.patterns_only = h.patterns_only();
     d.codebook_embedded = h.codebook_embedded();
-    d.codebook_hash = h.codebook_hash;
+    d.codebook_hash = codebook_hash(*codebook);  // the full hash of the one that matched
     d.intra_period = static_cast<int>(h.intra_period);
     d.region_names.clear();
     for (const auto& region : params.regions) d.region_names.push_back(region.name);
@@ -150,6 +157,7 @@ struct StreamDecoder::Impl {
     codec::ElementTally local;
     local.region.assign(params.regions.size() + 1, 0);
     state.reset(params);
+    state.packet_first_frame = static_cast<std::int64_t>(packet.first_frame);
     codec::RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
     codec::DecodeSide side{rc};
     std::array<std::int64_t, kFapCount> level{};
@@ -266,7 +274,7 @@ struct StreamDecoder::Impl {
 
   void try_packet() {
     const std::uint64_t at_offset = offset();
-    auto parsed = codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos));
+    auto parsed = codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
     if (parsed.status == codec::ParseStatus::kNeedMore) {
       if (!finishing) throw NeedMore{};
       note_damage(at_offset, "packet truncated at the end of the stream");

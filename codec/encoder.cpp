@@ -371,6 +371,7 @@ struct StreamEncoder::Impl {
     rc = std::make_unique<codec::RangeEncoder>(payload);
     state.reset(params);
     packet_first_frame = frames_pushed;
+    state.packet_first_frame = static_cast<std::int64_t>(packet_first_frame);
     frame_end_tell.clear();
     open_info.clear();
   }
@@ -380,7 +381,7 @@ struct StreamEncoder::Impl {
     rc->finish();
     const std::size_t before = out.size();
     codec::write_packet(out, packet_first_frame, static_cast<std::uint32_t>(frame_end_tell.size()),
-                        payload);
+                        payload, header.intra_period);
     const auto packet_bits = static_cast<std::int64_t>(8 * (out.size() - before));
     // Whole bits per frame that telescope to the payload's final tell; the rest of the
     // packet (framing, CRC, flush) is counted on its first frame.
@@ -445,7 +446,7 @@ StreamEncoder::StreamEncoder(const TrackInfo& track, const Codebook& codebook,
     h.flags |= wire::kFlagCodebookEmbedded;
     h.codebook = serialize_codebook(codebook);
   }
-  h.codebook_hash = codebook_hash(codebook);
+  h.codebook_id = codec::codebook_id_of(codebook_hash(codebook));
   h.track_version = track.version;
   h.track_name = track.name;
   // Validate the codebook now, not at the first frame.

@@ -62,7 +62,7 @@ inline constexpr int kPlainContexts = 3;  // min(|previous delta|, 2)
 
 struct Models {
   BitModel frame_number_next;
-  IntModel frame_number_abs;
+  IntModel frame_number_intra;  // frame_number - the packet's first_frame
   IntModel frame_number_jump;
   BitModel mask_as_header;
   BitModel mask_same;
@@ -119,6 +119,9 @@ struct FrameSyntax {
 struct CodingState {
   bool have_prev = false;  // false on the first (intra) frame of a packet
   long prev_frame_number = 0;
+  // The packet's first_frame: the intra frame's frame_number is coded against it. Set by
+  // the caller after reset() (it comes from the packet framing, not from the models).
+  std::int64_t packet_first_frame = 0;
   std::bitset<kFapCount> prev_mask;
   std::array<std::int64_t, kFapCount> prev_level{};
   std::array<std::uint8_t, kFapCount> prev_delta_ctx{};
@@ -280,9 +283,9 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
 
   // frame_header(): frame number and mask.
   if (intra) {
-    std::int64_t number = frame.frame_number;
-    side.integer(m.frame_number_abs, number);
-    frame.frame_number = static_cast<long>(number);
+    std::int64_t offset = static_cast<std::int64_t>(frame.frame_number) - state.packet_first_frame;
+    side.integer(m.frame_number_intra, offset);
+    frame.frame_number = static_cast<long>(state.packet_first_frame + offset);
     int as_header = frame.mask == params.header_mask;
     side.bit(m.mask_as_header, as_header);
     if (as_header) {

@@ -6,7 +6,10 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <string_view>
 
+#include "codec/int_coder.h"
+#include "codec/range_coder.h"
 #include "codec/wire.h"
 
 namespace fapx::codec {
@@ -27,6 +30,10 @@ std::uint32_t crc32_of(std::span<const std::uint8_t> bytes) {
 }
 
 namespace {
+
+// Bits of the coding byte that v1 kept in a flags byte.
+constexpr std::uint8_t kCodingPatternsOnly = 1u << 5;
+constexpr std::uint8_t kCodingCodebookEmbedded = 1u << 6;
 
 void put_u8(std::vector<std::uint8_t>& out, std::uint8_t v) { out.push_back(v); }
 void put_le(std::vector<std::uint8_t>& out, std::uint64_t v, int bytes) {
@@ -93,41 +100,148 @@ class ByteReader {
   bool ok_ = true;
 };
 
-constexpr std::size_t kMaskBytes = (kFapCount + 7) / 8;
+// The descriptor of stream_header(): the fields that binary models code in far fewer
+// bytes than plain bytes would (spec/bitstream.md, "descriptor()"): the FAP mask (runs of
+// present and absent FAPs), the .fap version token and the track name.
+constexpr std::string_view kDefaultTrackVersion = "2.1";
+
+// Prior weight of each byte value in a track name or version token: names are file names
+// and paths, mostly lower-case letters, then digits, upper case and separators. Zero for
+// control characters (model_from_counts still keeps them codable).
+std::uint64_t text_prior_weight(int byte) {
+  if (byte >= 'a' && byte <= 'z') return 8;
+  if ((byte >= 'A' && byte <= 'Z') || (byte >= '0' && byte <= '9')) return 4;
+  if (byte == '_' || byte == '.' || byte == '-' || byte == ' ' || byte == '/' || byte == '\\' ||
+      byte == ':')
+    return 6;
+  if (byte > 32 && byte < 127) return 1;
+  return 0;
+}
+
+struct DescriptorModels {
+  std::array<codec::BitModel, 2> mask;  // [the previous FAP's bit]
+  codec::BitModel version_is_default;
+  codec::IntModel version_length;
+  codec::IntModel name_length;
+  std::array<codec::BitModel, 256> text;  // binary tree over the byte, node 1..255
+
+  DescriptorModels() {
+    for (int depth = 0; depth < 8; ++depth) {
+      for (int prefix = 0; prefix < (1 << depth); ++prefix) {
+        std::uint64_t zeros = 0;
+        std::uint64_t ones = 0;
+        const int below = 7 - depth;
+        for (int low = 0; low < (1 << (below + 1)); ++low) {
+          const int byte = (prefix << (below + 1)) | low;
+          (((low >> below) & 1) ? ones : zeros) += text_prior_weight(byte);
+        }
+        text[static_cast<std::size_t>((1 << depth) | prefix)] =
+            codec::model_from_counts(zeros, ones);
+      }
+    }
+  }
+};
+
+template <class Side>
+void code_text_byte(Side& side, DescriptorModels& m, int& byte) {
+  int node = 1;
+  for (int depth = 0; depth < 8; ++depth) {
+    int bit = (byte >> (7 - depth)) & 1;
+    side.bit(m.text[static_cast<std::size_t>(node)], bit);
+    node = (node << 1) | bit;
+  }
+  byte = node & 0xFF;
+}
+
+struct DescriptorWriter {
+  codec::RangeEncoder& rc;
+  void bit(codec::BitModel& model, int& bit) { rc.encode(model, bit); }
+  void integer(codec::IntModel& model, std::int64_t& value) { codec::encode_int(rc, model, value); }
+};
+struct DescriptorReader {
+  codec::RangeDecoder& rc;
+  void bit(codec::BitModel& model, int& bit) { bit = rc.decode(model); }
+  void integer(codec::IntModel& model, std::int64_t& value) {
+    value = codec::decode_int(rc, model);
+  }
+};
+
+// descriptor(): one syntax for both directions. False when a length is out of range.
+template <class Side>
+bool code_descriptor(Side& side, std::bitset<kFapCount>& mask, std::string& version,
+                     std::string& name) {
+  DescriptorModels m;
+  int previous = 0;
+  for (std::size_t i = 0; i < kFapCount; ++i) {
+    int present = mask.test(i);
+    side.bit(m.mask[static_cast<std::size_t>(previous)], present);
+    mask.set(i, present != 0);
+    previous = present;
+  }
+  auto code_text = [&](codec::IntModel& length_model, std::string& text, std::int64_t limit) {
+    std::int64_t length = static_cast<std::int64_t>(text.size());
+    side.integer(length_model, length);
+    if (length < 0 || length > limit) return false;
+    text.resize(static_cast<std::size_t>(length));
+    for (char& c : text) {
+      int byte = static_cast<unsigned char>(c);
+      code_text_byte(side, m, byte);
+      c = static_cast<char>(byte);
+    }
+    return true;
+  };
+  int is_default = version == kDefaultTrackVersion;
+  side.bit(m.version_is_default, is_default);
+  if (is_default) {
+    version = kDefaultTrackVersion;
+  } else if (!code_text(m.version_length, version, codec::kMaxTrackVersionLength)) {
+    return false;
+  }
+  return code_text(m.name_length, name, codec::kMaxTrackNameLength);
+}
 
 }  // namespace
 
+std::uint32_t codebook_id_of(std::uint64_t codebook_hash) {
+  return static_cast<std::uint32_t>(codebook_hash);
+}
+
 std::vector<std::uint8_t> write_stream_header(const StreamHeader& h) {
   std::vector<std::uint8_t> body;  // the fields after header_length
-  // fps_milli: fps x 1000 when that is a whole number, else 0 and the IEEE double.
+  std::uint8_t coding = static_cast<std::uint8_t>((h.quant_mode << 7) | (h.fap_quant & 0x1F));
+  if (h.patterns_only()) coding |= kCodingPatternsOnly;
+  if (h.codebook_embedded()) coding |= kCodingCodebookEmbedded;
+  put_u8(body, coding);
+  if (h.quant_mode == wire::kQuantModeMaxError) put_f64(body, h.max_error);
+  // fps_code: 2 x fps for a whole fps, 2 x (fps x 1000) + 1 when that is whole, else 0
+  // and the binary64.
   const double milli = h.fps * 1000.0;
-  if (milli >= 1 && milli <= 4e9 && milli == std::floor(milli) && milli / 1000.0 == h.fps) {
-    put_varint(body, static_cast<std::uint64_t>(milli));
+  if (h.fps >= 1 && h.fps <= 1e6 && h.fps == std::floor(h.fps)) {
+    put_varint(body, 2 * static_cast<std::uint64_t>(h.fps));
+  } else if (milli >= 1 && milli <= 1e9 && milli == std::floor(milli) && milli / 1000.0 == h.fps) {
+    put_varint(body, 2 * static_cast<std::uint64_t>(milli) + 1);
   } else {
     put_varint(body, 0);
     put_f64(body, h.fps);
   }
-  put_u8(body, static_cast<std::uint8_t>((h.quant_mode << 7) | (h.fap_quant & 0x1F)));
-  if (h.quant_mode == wire::kQuantModeMaxError) put_f64(body, h.max_error);
-  put_u8(body, h.flags);
   put_varint(body, h.intra_period);
-  put_le(body, h.codebook_hash, 8);
-  for (std::size_t b = 0; b < kMaskBytes; ++b) {
-    std::uint8_t byte = 0;
-    for (std::size_t bit = 0; bit < 8 && b * 8 + bit < kFapCount; ++bit)
-      if (h.fap_mask.test(b * 8 + bit)) byte |= static_cast<std::uint8_t>(1u << bit);
-    body.push_back(byte);
-  }
-  const std::string version = h.track_version.substr(0, 255);
-  put_varint(body, version.size());
-  body.insert(body.end(), version.begin(), version.end());
-  const std::string name = h.track_name.substr(0, 65535);
-  put_varint(body, name.size());
-  body.insert(body.end(), name.begin(), name.end());
+  put_le(body, h.codebook_id, 4);
   if (h.codebook_embedded()) {
     put_varint(body, h.codebook.size());
     body.insert(body.end(), h.codebook.begin(), h.codebook.end());
   }
+  std::vector<std::uint8_t> descriptor;
+  {
+    codec::RangeEncoder rc(descriptor);
+    DescriptorWriter side{rc};
+    std::bitset<kFapCount> mask = h.fap_mask;
+    std::string version = h.track_version.substr(0, codec::kMaxTrackVersionLength);
+    std::string name = h.track_name.substr(0, codec::kMaxTrackNameLength);
+    code_descriptor(side, mask, version, name);
+    rc.finish();
+  }
+  put_varint(body, descriptor.size());
+  body.insert(body.end(), descriptor.begin(), descriptor.end());
 
   std::vector<std::uint8_t> out(wire::kStreamMagic.begin(), wire::kStreamMagic.end());
   put_u8(out, h.version_major);
@@ -179,43 +293,42 @@ HeaderParse parse_stream_header(std::span<const std::uint8_t> bytes) {
   h.version_major = major;
   h.version_minor = minor;
   ByteReader r(bytes.subspan(start, static_cast<std::size_t>(length) - 4));
-  const std::uint64_t fps_milli = r.varint(malformed);
-  h.fps = fps_milli != 0 ? static_cast<double>(fps_milli) / 1000.0 : r.f64();
   const auto coding = static_cast<std::uint8_t>(r.le(1));
   h.quant_mode = static_cast<std::uint8_t>(coding >> 7);
   h.fap_quant = static_cast<std::uint8_t>(coding & 0x1F);
-  const bool reserved_bits = (coding & 0x60) != 0;
+  if (coding & kCodingPatternsOnly) h.flags |= wire::kFlagPatternsOnly;
+  if (coding & kCodingCodebookEmbedded) h.flags |= wire::kFlagCodebookEmbedded;
   if (h.quant_mode == wire::kQuantModeMaxError) h.max_error = r.f64();
-  h.flags = static_cast<std::uint8_t>(r.le(1));
-  const std::uint64_t intra_period = r.varint(malformed);
-  h.codebook_hash = r.le(8);
-  auto mask = r.take(kMaskBytes);
-  if (r.ok()) {
-    for (std::size_t i = 0; i < kFapCount; ++i) h.fap_mask.set(i, (mask[i / 8] >> (i % 8)) & 1);
+  const std::uint64_t fps_code = r.varint(malformed);
+  if (fps_code == 0) {
+    h.fps = r.f64();
+  } else {
+    h.fps = fps_code % 2 == 0 ? static_cast<double>(fps_code / 2)
+                              : static_cast<double>(fps_code / 2) / 1000.0;
   }
-  const auto version_length =
-      static_cast<std::size_t>(std::min<std::uint64_t>(r.varint(malformed), 255));
-  auto version = r.take(version_length);
-  h.track_version.assign(version.begin(), version.end());
-  const auto name_length =
-      static_cast<std::size_t>(std::min<std::uint64_t>(r.varint(malformed), 65535));
-  auto name = r.take(name_length);
-  h.track_name.assign(name.begin(), name.end());
+  const std::uint64_t intra_period = r.varint(malformed);
+  h.codebook_id = static_cast<std::uint32_t>(r.le(4));
   if (h.codebook_embedded()) {
     const auto codebook_length = static_cast<std::size_t>(
         std::min<std::uint64_t>(r.varint(malformed), wire::kMaxHeaderLength));
     auto codebook = r.take(codebook_length);
     h.codebook.assign(codebook.begin(), codebook.end());
   }
+  const auto descriptor_length = static_cast<std::size_t>(
+      std::min<std::uint64_t>(r.varint(malformed), wire::kMaxHeaderLength));
+  auto descriptor = r.take(descriptor_length);
   if (!r.ok() || malformed) return damaged("stream_header fields do not fit its header_length");
   // Fields a newer minor version appended are skipped (the version rule).
+  {
+    codec::RangeDecoder rc(descriptor.data(), descriptor.data() + descriptor.size());
+    DescriptorReader side{rc};
+    if (!code_descriptor(side, h.fap_mask, h.track_version, h.track_name) || rc.corrupt())
+      return damaged("stream_header descriptor does not decode (mask, version, name)");
+  }
   if (!(h.fps > 0 && h.fps <= 1e6))
     return damaged("fps " + std::to_string(h.fps) + " out of range (0, 1e6]");
-  if (reserved_bits) return damaged("reserved bits of the coding byte set");
   if (h.quant_mode == wire::kQuantModeMaxError && !(h.max_error > 0 && h.max_error <= 1e6))
     return damaged("max_error out of range (0, 1e6]");
-  if ((h.flags & ~wire::kKnownFlags) != 0)
-    return damaged("unknown flags " + std::to_string(h.flags));
   if (intra_period < 1 || intra_period > wire::kMaxFramesPerPacket)
     return damaged("intra_period " + std::to_string(intra_period) + " out of range");
   h.intra_period = static_cast<std::uint32_t>(intra_period);
@@ -225,19 +338,26 @@ HeaderParse parse_stream_header(std::span<const std::uint8_t> bytes) {
 }
 
 void write_packet(std::vector<std::uint8_t>& out, std::uint64_t first_frame,
-                  std::uint32_t frame_count, std::span<const std::uint8_t> payload) {
+                  std::uint32_t frame_count, std::span<const std::uint8_t> payload,
+                  std::uint32_t intra_period) {
   const std::size_t start = out.size();
   out.insert(out.end(), wire::kPacketSync.begin(), wire::kPacketSync.end());
   put_varint(out, payload.size());
-  put_varint(out, first_frame);
-  put_varint(out, frame_count);
+  // packet_position: even 2n = packet n of intra_period frames (the encoder's packets but
+  // a shorter last one); odd 2 x first_frame + 1, then frame_count.
+  if (intra_period > 0 && frame_count == intra_period && first_frame % intra_period == 0) {
+    put_varint(out, 2 * (first_frame / intra_period));
+  } else {
+    put_varint(out, 2 * first_frame + 1);
+    put_varint(out, frame_count);
+  }
   out.insert(out.end(), payload.begin(), payload.end());
   const std::uint32_t crc =
       crc32_of(std::span<const std::uint8_t>(out).subspan(start, out.size() - start));
   put_le(out, crc, 4);
 }
 
-PacketParse parse_packet(std::span<const std::uint8_t> bytes) {
+PacketParse parse_packet(std::span<const std::uint8_t> bytes, std::uint32_t intra_period) {
   PacketParse result;
   auto damaged = [&](std::string problem) {
     result.status = ParseStatus::kDamaged;
@@ -250,8 +370,9 @@ PacketParse parse_packet(std::span<const std::uint8_t> bytes) {
   ByteReader r(bytes.subspan(wire::kPacketSync.size()));
   bool malformed = false;
   const std::uint64_t length = r.varint(malformed);
-  const std::uint64_t first = r.varint(malformed);
-  const std::uint64_t count = r.varint(malformed);
+  const std::uint64_t position = r.varint(malformed);
+  const bool explicit_range = (position & 1) != 0;
+  const std::uint64_t count = explicit_range ? r.varint(malformed) : intra_period;
   if (!r.ok() && !malformed) return result;  // kNeedMore
   if (malformed) return damaged("malformed varint in packet header");
   if (length > wire::kMaxPacketLength)
@@ -266,7 +387,8 @@ PacketParse parse_packet(std::span<const std::uint8_t> bytes) {
       static_cast<std::uint32_t>(ByteReader(bytes.subspan(total - 4)).le(4));
   if (crc32_of(bytes.first(total - 4)) != stored) return damaged("packet_crc mismatch");
   result.status = ParseStatus::kOk;
-  result.packet.first_frame = first;
+  result.packet.first_frame =
+      explicit_range ? position / 2 : position / 2 * static_cast<std::uint64_t>(intra_period);
   result.packet.frame_count = static_cast<std::uint32_t>(count);
   result.packet.payload = bytes.subspan(header, static_cast<std::size_t>(length));
   result.packet.size = total;

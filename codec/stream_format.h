@@ -14,6 +14,9 @@
 
 namespace fapx::codec {
 
+inline constexpr std::size_t kMaxTrackVersionLength = 255;
+inline constexpr std::size_t kMaxTrackNameLength = 65535;
+
 struct StreamHeader {
   std::uint8_t version_major = 0;
   std::uint8_t version_minor = 0;
@@ -23,7 +26,7 @@ struct StreamHeader {
   double max_error = 0.0;
   std::uint8_t flags = 0;
   std::uint32_t intra_period = 25;
-  std::uint64_t codebook_hash = 0;
+  std::uint32_t codebook_id = 0;    // codebook_id_of() the codebook the stream needs
   std::bitset<kFapCount> fap_mask;  // the mask of the first frame
   std::string track_version;        // the .fap header's version token
   std::string track_name;
@@ -33,6 +36,10 @@ struct StreamHeader {
   bool codebook_embedded() const;
   bool operator==(const StreamHeader&) const = default;
 };
+
+// What a stream keeps of a codebook's 64-bit content hash: its low 32 bits (a wrong
+// codebook passes with probability 2^-32).
+std::uint32_t codebook_id_of(std::uint64_t codebook_hash);
 
 std::vector<std::uint8_t> write_stream_header(const StreamHeader& header);
 
@@ -58,11 +65,15 @@ struct PacketParse {
   PacketView packet;
   std::string problem;
 };
-// bytes starts at the packet_sync.
-PacketParse parse_packet(std::span<const std::uint8_t> bytes);
+// bytes starts at the packet_sync; intra_period is the stream header's (packet_position
+// counts in packets of that many frames).
+PacketParse parse_packet(std::span<const std::uint8_t> bytes, std::uint32_t intra_period);
 
+// intra_period 0 (or a packet not aligned on it) writes first_frame and frame_count
+// explicitly; a packet of intra_period frames starting at a multiple of it costs less.
 void write_packet(std::vector<std::uint8_t>& out, std::uint64_t first_frame,
-                  std::uint32_t frame_count, std::span<const std::uint8_t> payload);
+                  std::uint32_t frame_count, std::span<const std::uint8_t> payload,
+                  std::uint32_t intra_period = 0);
 
 std::uint32_t crc32_of(std::span<const std::uint8_t> bytes);
 

@@ -1,5 +1,5 @@
 // Wire constants of the .fapx bitstream (spec/bitstream.md). Every value here is FROZEN for
-// bitstream version 1: changing one breaks every stream written before. Add, never edit.
+// bitstream version 2: changing one breaks every stream written before. Add, never edit.
 #pragma once
 
 #include <array>
@@ -10,7 +10,7 @@ namespace fapx::wire {
 // Version rule (spec/bitstream.md, "Versions"): a decoder reads every stream whose
 // version_major equals its own and whose version_minor is <= its own; a newer minor only
 // appends header fields, which header_length lets an older decoder skip.
-inline constexpr std::uint8_t kVersionMajor = 1;
+inline constexpr std::uint8_t kVersionMajor = 2;
 inline constexpr std::uint8_t kVersionMinor = 0;
 
 // stream_header(): magic "FAPX".

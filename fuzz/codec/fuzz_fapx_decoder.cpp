@@ -88,7 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (data[0] & 4) h.flags |= fapx::wire::kFlagPatternsOnly;
   h.intra_period = 16;
   h.codebook = fapx::serialize_codebook(fuzz_codebook());
-  h.codebook_hash = fapx::codebook_hash(fuzz_codebook());
+  h.codebook_id = fapx::codec::codebook_id_of(fapx::codebook_hash(fuzz_codebook()));
   for (int fap : {1, 2, 3, 4, 5, 8, 31, 48, 51}) h.fap_mask.set(static_cast<std::size_t>(fap - 1));
   std::vector<std::uint8_t> stream = fapx::codec::write_stream_header(h);
   const std::uint32_t frames = rest.empty() ? 1 : 1 + rest[0] % 16;

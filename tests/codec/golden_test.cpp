@@ -66,8 +66,8 @@ void regenerate() {
     whole.insert(whole.end(), bytes.begin(), bytes.end());
     write_bytes_atomically(seeds / (stem + "-stream"), whole);
     const auto header = codec::parse_stream_header(bytes);
-    const auto packet =
-        codec::parse_packet(std::span<const std::uint8_t>(bytes).subspan(header.size));
+    const auto packet = codec::parse_packet(
+        std::span<const std::uint8_t>(bytes).subspan(header.size), header.header.intra_period);
     std::vector<std::uint8_t> payload = {
         static_cast<std::uint8_t>(g.options.patterns_only ? 5 : 17), 19};
     payload.insert(payload.end(), packet.packet.payload.begin(), packet.packet.payload.end());

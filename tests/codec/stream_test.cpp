@@ -214,7 +214,8 @@ std::vector<std::size_t> packet_offsets(const std::vector<std::uint8_t>& bytes) 
   std::size_t pos = header.size;
   while (pos < bytes.size()) {
     offsets.push_back(pos);
-    auto packet = codec::parse_packet(std::span<const std::uint8_t>(bytes).subspan(pos));
+    auto packet = codec::parse_packet(std::span<const std::uint8_t>(bytes).subspan(pos),
+                                      header.header.intra_period);
     EXPECT_EQ(packet.status, codec::ParseStatus::kOk);
     pos += packet.packet.size;
   }
@@ -428,14 +429,14 @@ TEST(Stream, NewerVersionIsRefusedOlderMinorFieldsSkipped) {
   auto header = codec::parse_stream_header(bytes);
   ASSERT_EQ(header.status, codec::ParseStatus::kOk);
   codec::StreamHeader h = header.header;
-  h.version_major = 2;
+  h.version_major = 3;
   auto newer = codec::write_stream_header(h);
   newer.insert(newer.end(), bytes.begin() + static_cast<long>(header.size), bytes.end());
   try {
-    decode_stream(newer, "v2.fapx", &codebook);
-    ADD_FAILURE() << "version 2 accepted";
+    decode_stream(newer, "v3.fapx", &codebook);
+    ADD_FAILURE() << "version 3 accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("version 2.0 not supported"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("version 3.0 not supported"), std::string::npos)
         << e.what();
   }
 }
