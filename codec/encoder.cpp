@@ -235,7 +235,7 @@ struct StreamEncoder::Impl {
                          reps.begin() + static_cast<long>(r))
           continue;
         const std::uint64_t base =
-            pattern_cost + (intra ? codec::int_cost_q8(rm.rep_intra, rep)
+            pattern_cost + (intra ? codec::int_cost_q8(rm.rep_intra[static_cast<std::size_t>(p)], rep)
                                   : codec::int_cost_q8(rm.rep_delta, rep - predicted_rep));
         if (base >= best_cost) continue;  // the residuals can only add to it
         const std::uint64_t budget = best_cost - base;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "codec/residual_priors.h"
 #include "core/error.h"
 
 namespace fapx::codec {
@@ -41,6 +42,79 @@ void set_tree_priors(std::vector<BitModel>& tree, std::size_t row, int bits,
   }
 }
 
+// How many integers of [a, b] lie in [lo, hi].
+double overlap(std::int64_t a, std::int64_t b, std::int64_t lo, std::int64_t hi) {
+  const std::int64_t from = std::max(a, lo);
+  const std::int64_t to = std::min(b, hi);
+  return to >= from ? static_cast<double>(to - from + 1) : 0.0;
+}
+
+// A model whose first use is priced by probabilities (the weight of 0 and of 1), with a
+// pseudo-count of kRangePriorEvidence: certain-looking priors stay correctable.
+inline constexpr double kRangePriorEvidence = 8.0;
+BitModel model_from_weights(double zero, double one) {
+  BitModel model;
+  const double total = zero + one;
+  const double p =
+      total > 0 ? (zero * kRangePriorEvidence + 0.5) / (total * kRangePriorEvidence + 1.0) : 0.5;
+  model.p0 =
+      static_cast<std::uint16_t>(std::lround(std::clamp(p * kProbOne, 64.0, kProbOne - 64.0)));
+  model.count = 4;
+  return model;
+}
+
+// Priors of an intra rep_level for a pattern whose training reps spanned [lo, hi] levels:
+// half the mass on 0 (neutral frames), the rest uniform over the range (measured: a quarter
+// or a tenth on 0 cost more bits on the real tracks). The sign
+// and the magnitude class of most patterns are then nearly known (spec 6.1).
+IntModel int_model_for_range(std::int64_t lo, std::int64_t hi) {
+  const double n = static_cast<double>(hi - lo + 1);
+  const double uniform = 0.5 / n;
+  const double zero = 0.5 + (lo <= 0 && hi >= 0 ? uniform : 0.0);
+  const double negative = uniform * overlap(lo, hi, INT64_MIN / 2, -1);
+  const double positive = uniform * overlap(lo, hi, 1, INT64_MAX / 2);
+  // Mass of the magnitudes in [a, b], both signs.
+  auto magnitude = [&](std::int64_t a, std::int64_t b) {
+    return uniform * (overlap(a, b, std::max<std::int64_t>(lo, 1), hi) +
+                      overlap(a, b, std::max<std::int64_t>(-hi, 1), -lo));
+  };
+  IntModel model;
+  model.nonzero = model_from_weights(zero, negative + positive);
+  model.negative = model_from_weights(positive, negative);
+  for (int k = 0; k < kClassContexts; ++k) {
+    const std::int64_t first = std::int64_t{1} << k;
+    const double here = magnitude(first, 2 * first - 1);
+    const double above = magnitude(2 * first, std::int64_t{1} << (wire::kMaxIntClass + 1));
+    model.more[static_cast<std::size_t>(k)] = model_from_weights(here, above);
+    if (k > 0) {
+      const std::int64_t half = first + first / 2;
+      model.mantissa_top[static_cast<std::size_t>(k)] =
+          model_from_weights(magnitude(first, half - 1), magnitude(half, 2 * first - 1));
+    }
+  }
+  return model;
+}
+
+// The residual models start from kResidualPriorP0 (trained, codec/residual_priors.h), as
+// young models (count kResidualPriorCount): they settle on the track's own statistics fast
+// (measured: count 2 beats 0, 4, 7 and 11 on the real tracks at every Q).
+inline constexpr std::uint8_t kResidualPriorCount = 2;
+IntModel residual_prior(std::size_t mode, std::size_t c) {
+  const auto& p0 = kResidualPriorP0[mode][c];
+  IntModel model;
+  auto set = [&](BitModel& m, std::size_t node) {
+    m.p0 = p0[node];
+    m.count = kResidualPriorCount;
+  };
+  set(model.nonzero, 0);
+  set(model.negative, 1);
+  for (std::size_t k = 0; k < kClassContexts; ++k) {
+    set(model.more[k], 2 + k);
+    set(model.mantissa_top[k], 18 + k);
+  }
+  return model;
+}
+
 }  // namespace
 
 CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fap_quant,
@@ -53,6 +127,9 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
   for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
     params.step[fap_index(fap)] = quant_step(fap, quant_mode, fap_quant, max_error);
   params.region_of.fill(-1);
+  for (auto& slot : params.initial.residual)
+    for (std::size_t mode = 0; mode < 2; ++mode)
+      for (std::size_t c = 0; c < kPlainContexts; ++c) slot[mode][c] = residual_prior(mode, c);
 
   if (codebook.regions.size() > wire::kMaxRegions)
     throw Error(source + ": codebook has " + std::to_string(codebook.regions.size()) +
@@ -111,6 +188,16 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
     // p + 1 from transitions[p] when the codebook has them.
     RegionModels& models = params.initial.region[k];
     const std::size_t n = in.patterns.size();
+    // Intra rep_level priors from each pattern's range of representative values.
+    for (std::size_t p = 0; p < n; ++p) {
+      const MotionPattern& pattern = in.patterns[p];
+      const double rep_step = params.step[fap_index(region.patterns[p].rep_fap)];
+      const double lo =
+          std::clamp(std::min(pattern.rep_min, pattern.rep_max) / rep_step, -1e12, 1e12);
+      const double hi =
+          std::clamp(std::max(pattern.rep_min, pattern.rep_max) / rep_step, -1e12, 1e12);
+      models.rep_intra.push_back(int_model_for_range(std::llround(lo), std::llround(hi)));
+    }
     models.pattern_tree.assign((n + 1) << region.tree_bits, BitModel{});
     std::vector<std::uint64_t> counts(n);
     for (std::size_t p = 0; p < n; ++p) counts[p] = in.patterns[p].count;

@@ -52,7 +52,7 @@ struct RegionTable {
 
 struct RegionModels {
   std::vector<BitModel> pattern_tree;  // [previous pattern + 1][tree node]
-  IntModel rep_intra;
+  std::vector<IntModel> rep_intra;     // [pattern]: priors from the pattern's rep range
   IntModel rep_delta;
   std::array<BitModel, 4> mode_coded{};     // [previous mode + 1]
   std::array<BitModel, 4> mode_temporal{};  // [previous mode + 1]
@@ -360,7 +360,7 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
     code_pattern_index(side, rm, region, state.prev_pattern[k] + 1, rs.pattern);
     account(SyntaxElement::kPatternIndex, k, mark);
     if (intra) {
-      side.integer(rm.rep_intra, rs.rep);
+      side.integer(rm.rep_intra[static_cast<std::size_t>(rs.pattern)], rs.rep);
     } else {
       const std::int64_t predicted = rep_prediction(state, k);
       std::int64_t delta = rs.rep - predicted;

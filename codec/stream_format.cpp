@@ -343,12 +343,14 @@ void write_packet(std::vector<std::uint8_t>& out, std::uint64_t first_frame,
   const std::size_t start = out.size();
   out.insert(out.end(), wire::kPacketSync.begin(), wire::kPacketSync.end());
   put_varint(out, payload.size());
-  // packet_position: even 2n = packet n of intra_period frames (the encoder's packets but
-  // a shorter last one); odd 2 x first_frame + 1, then frame_count.
-  if (intra_period > 0 && frame_count == intra_period && first_frame % intra_period == 0) {
+  // packet_position: 2n = packet n of intra_period frames, the encoder's packets; 4n + 1,
+  // then frame_count = a shorter one at the same place (the last); 4 x first_frame + 3,
+  // then frame_count = anywhere else.
+  const bool aligned = intra_period > 0 && first_frame % intra_period == 0;
+  if (aligned && frame_count == intra_period) {
     put_varint(out, 2 * (first_frame / intra_period));
   } else {
-    put_varint(out, 2 * first_frame + 1);
+    put_varint(out, aligned ? 4 * (first_frame / intra_period) + 1 : 4 * first_frame + 3);
     put_varint(out, frame_count);
   }
   out.insert(out.end(), payload.begin(), payload.end());
@@ -371,8 +373,8 @@ PacketParse parse_packet(std::span<const std::uint8_t> bytes, std::uint32_t intr
   bool malformed = false;
   const std::uint64_t length = r.varint(malformed);
   const std::uint64_t position = r.varint(malformed);
-  const bool explicit_range = (position & 1) != 0;
-  const std::uint64_t count = explicit_range ? r.varint(malformed) : intra_period;
+  const bool counted = (position & 1) != 0;
+  const std::uint64_t count = counted ? r.varint(malformed) : intra_period;
   if (!r.ok() && !malformed) return result;  // kNeedMore
   if (malformed) return damaged("malformed varint in packet header");
   if (length > wire::kMaxPacketLength)
@@ -387,8 +389,10 @@ PacketParse parse_packet(std::span<const std::uint8_t> bytes, std::uint32_t intr
       static_cast<std::uint32_t>(ByteReader(bytes.subspan(total - 4)).le(4));
   if (crc32_of(bytes.first(total - 4)) != stored) return damaged("packet_crc mismatch");
   result.status = ParseStatus::kOk;
-  result.packet.first_frame =
-      explicit_range ? position / 2 : position / 2 * static_cast<std::uint64_t>(intra_period);
+  const std::uint64_t period = intra_period;
+  result.packet.first_frame = !counted              ? position / 2 * period
+                              : (position & 3) == 1 ? position / 4 * period
+                                                    : position / 4;
   result.packet.frame_count = static_cast<std::uint32_t>(count);
   result.packet.payload = bytes.subspan(header, static_cast<std::size_t>(length));
   result.packet.size = total;

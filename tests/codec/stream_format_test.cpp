@@ -119,8 +119,8 @@ TEST(StreamFormat, PacketPositionCompactWhenAlignedExplicitOtherwise) {
     std::size_t framing;  // bytes besides the payload
   };
   // sync 2 + length 1 + position (1 or 2) [+ frame_count] + crc 4
-  const Case cases[] = {{0, 25, 25, 8}, {75, 25, 25, 8},   {100, 8, 25, 10},    {30, 25, 25, 9},
-                        {0, 10, 0, 9},  {3200, 25, 25, 9}, {1u << 20, 3, 7, 12}};
+  const Case cases[] = {{0, 25, 25, 8}, {75, 25, 25, 8},   {100, 8, 25, 9},    {30, 25, 25, 9},
+                        {0, 10, 0, 9},      {2500, 7, 25, 10},  {3200, 25, 25, 9},   {1u << 13, 1, 0, 11}, {1u << 20, 3, 7, 12}};
   for (const Case& c : cases) {
     std::vector<std::uint8_t> out = {0xEE};  // the packet need not start the buffer
     codec::write_packet(out, c.first, c.count, payload, c.period);
