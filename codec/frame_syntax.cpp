@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "codec/residual_priors.h"
+#include "codec/model_priors.h"
 #include "core/error.h"
 
 namespace fapx::codec {
@@ -95,16 +95,23 @@ IntModel int_model_for_range(std::int64_t lo, std::int64_t hi) {
   return model;
 }
 
-// The residual models start from kResidualPriorP0 (trained, codec/residual_priors.h), as
-// young models (count kResidualPriorCount): they settle on the track's own statistics fast
-// (measured: count 2 beats 0, 4, 7 and 11 on the real tracks at every Q).
-inline constexpr std::uint8_t kResidualPriorCount = 2;
-IntModel residual_prior(std::size_t mode, std::size_t c) {
-  const auto& p0 = kResidualPriorP0[mode][c];
+// The integer models of residuals, plain FAPs and rep deltas start from kIntPriorP0 (trained,
+// codec/model_priors.h), as young models (count kIntPriorCount): they settle on the
+// track's own statistics fast (measured: counts 1 and 2 beat 3, 4, 6 on the real tracks).
+inline constexpr std::uint8_t kIntPriorCount = 1;
+// The binary models of kBitPriorP0 (residual modes, mask and frame-number flags): count 3
+// (measured: 1, 3, 6 within 0.1 bits/frame of each other).
+inline constexpr std::uint8_t kBitPriorCount = 3;
+void set_bit_prior(BitModel& model, int family) {
+  model.p0 = kBitPriorP0[static_cast<std::size_t>(family)];
+  model.count = kBitPriorCount;
+}
+IntModel trained_prior(int family) {
   IntModel model;
+  const auto& p0 = kIntPriorP0[static_cast<std::size_t>(family)];
   auto set = [&](BitModel& m, std::size_t node) {
     m.p0 = p0[node];
-    m.count = kResidualPriorCount;
+    m.count = kIntPriorCount;
   };
   set(model.nonzero, 0);
   set(model.negative, 1);
@@ -129,7 +136,16 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
   params.region_of.fill(-1);
   for (auto& slot : params.initial.residual)
     for (std::size_t mode = 0; mode < 2; ++mode)
-      for (std::size_t c = 0; c < kPlainContexts; ++c) slot[mode][c] = residual_prior(mode, c);
+      for (std::size_t c = 0; c < kPlainContexts; ++c)
+        slot[mode][c] = trained_prior(kPriorResidual + static_cast<int>(mode * kPlainContexts + c));
+  set_bit_prior(params.initial.mask_as_header, kBitPriorMaskAsHeader);
+  set_bit_prior(params.initial.mask_same, kBitPriorMaskSame);
+  set_bit_prior(params.initial.frame_number_next, kBitPriorFrameNumberNext);
+  for (std::size_t i = 0; i < kFapCount; ++i) {
+    params.initial.plain_intra[i] = trained_prior(kPriorPlainIntra);
+    for (std::size_t c = 0; c < kPlainContexts; ++c)
+      params.initial.plain_delta[i][c] = trained_prior(kPriorPlainDelta + static_cast<int>(c));
+  }
 
   if (codebook.regions.size() > wire::kMaxRegions)
     throw Error(source + ": codebook has " + std::to_string(codebook.regions.size()) +
@@ -188,6 +204,11 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
     // p + 1 from transitions[p] when the codebook has them.
     RegionModels& models = params.initial.region[k];
     const std::size_t n = in.patterns.size();
+    for (std::size_t i = 0; i < 4; ++i) {
+      set_bit_prior(models.mode_coded[i], kBitPriorModeCoded + static_cast<int>(i));
+      set_bit_prior(models.mode_temporal[i], kBitPriorModeTemporal + static_cast<int>(i));
+    }
+    models.rep_delta = trained_prior(patterns_only ? kPriorRepDeltaPatternsOnly : kPriorRepDelta);
     // Intra rep_level priors from each pattern's range of representative values.
     for (std::size_t p = 0; p < n; ++p) {
       const MotionPattern& pattern = in.patterns[p];

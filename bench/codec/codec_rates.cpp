@@ -11,6 +11,7 @@
 
 #include "codec/codec.h"
 #include "codec/frame_syntax.h"
+#include "codec/model_priors.h"
 #include "codec/mpeg4/mpeg4_coder.h"
 #include "codec/stream_format.h"
 #include "core/error.h"
@@ -21,28 +22,64 @@
 
 namespace {
 
-// --train-priors: how often each binary decision of the residual models came out 0 and 1,
-// pooled over the FAP groups, per [spatial, temporal][context c] (spec/bitstream.md 6.2).
-struct ResidualCounts {
-  // [mode][c][node]: node 0 nonzero, 1 negative, 2..17 more[k], 18..33 mantissa_top[k]
-  std::array<std::array<std::array<std::array<double, 2>, 34>, fapx::codec::kPlainContexts>, 2> n{};
+// --train-priors: how often each binary decision of the integer models came out 0 and 1,
+// per prior family (codec/model_priors.h), pooled over FAPs, FAP groups and regions.
+struct PriorCounts {
+  // [family][node]: node 0 nonzero, 1 negative, 2..17 more[k], 18..33 mantissa_top[k]
+  std::array<std::array<std::array<double, 2>, 34>, fapx::codec::kPriorFamilies> n{};
+  std::array<std::array<double, 2>, fapx::codec::kBitPriorFamilies> bits{};
 };
 
 struct CountingSide {
   fapx::codec::RangeDecoder& rc;
+  const fapx::codec::CodingParams* params;
   fapx::codec::Models* models;
-  ResidualCounts* counts;
+  PriorCounts* counts;
   bool bad = false;
-  void bit(fapx::codec::BitModel& model, int& bit) { bit = rc.decode(model); }
+  void bit(fapx::codec::BitModel& model, int& bit) {
+    bit = rc.decode(model);
+    const int family = bit_family_of(model);
+    if (family >= 0) counts->bits[static_cast<std::size_t>(family)][bit] += 1;
+  }
+  int bit_family_of(const fapx::codec::BitModel& model) const {
+    using namespace fapx::codec;
+    if (&model == &models->mask_as_header) return kBitPriorMaskAsHeader;
+    if (&model == &models->mask_same) return kBitPriorMaskSame;
+    if (&model == &models->frame_number_next) return kBitPriorFrameNumberNext;
+    for (const RegionModels& region : models->region) {
+      for (std::size_t i = 0; i < 4; ++i) {
+        if (&model == &region.mode_coded[i]) return kBitPriorModeCoded + static_cast<int>(i);
+        if (&model == &region.mode_temporal[i]) return kBitPriorModeTemporal + static_cast<int>(i);
+      }
+    }
+    return -1;
+  }
+  template <class Array>
+  static bool inside(const fapx::codec::IntModel& model, const Array& array, std::size_t& index) {
+    const auto* first = reinterpret_cast<const fapx::codec::IntModel*>(&array);
+    const std::size_t size = sizeof(Array) / sizeof(fapx::codec::IntModel);
+    if (&model < first || &model >= first + size) return false;
+    index = static_cast<std::size_t>(&model - first);
+    return true;
+  }
+  int family_of(const fapx::codec::IntModel& model) const {
+    using namespace fapx::codec;
+    std::size_t i = 0;
+    if (inside(model, models->residual, i))
+      return kPriorResidual + static_cast<int>(i % (2 * kPlainContexts));
+    if (inside(model, models->plain_delta, i))
+      return kPriorPlainDelta + static_cast<int>(i % kPlainContexts);
+    if (inside(model, models->plain_intra, i)) return kPriorPlainIntra;
+    for (const RegionModels& region : models->region)
+      if (&model == &region.rep_delta)
+        return params->patterns_only ? kPriorRepDeltaPatternsOnly : kPriorRepDelta;
+    return -1;
+  }
   void integer(fapx::codec::IntModel& model, std::int64_t& value) {
     value = fapx::codec::decode_int(rc, model);
-    const auto* first = &models->residual[0][0][0];
-    const auto* last = first + sizeof(models->residual) / sizeof(fapx::codec::IntModel);
-    if (&model < first || &model >= last) return;
-    const auto index = static_cast<std::size_t>(&model - first);
-    const std::size_t c = index % fapx::codec::kPlainContexts;
-    const std::size_t mode = index / fapx::codec::kPlainContexts % 2;
-    auto& n = counts->n[mode][c];
+    const int family = family_of(model);
+    if (family < 0) return;
+    auto& n = counts->n[static_cast<std::size_t>(family)];
     n[0][value != 0] += 1;
     if (value == 0) return;
     n[1][value < 0] += 1;
@@ -59,8 +96,8 @@ struct CountingSide {
   std::uint64_t tell() const { return rc.tell_q8(); }
 };
 
-void count_residuals(const std::vector<std::uint8_t>& bytes, const fapx::Codebook& codebook,
-                     ResidualCounts& counts) {
+void count_decisions(const std::vector<std::uint8_t>& bytes, const fapx::Codebook& codebook,
+                     PriorCounts& counts) {
   using namespace fapx::codec;
   const auto header = parse_stream_header(bytes);
   if (header.status != ParseStatus::kOk) return;
@@ -82,7 +119,7 @@ void count_residuals(const std::vector<std::uint8_t>& bytes, const fapx::Codeboo
     state.packet_first_frame = static_cast<std::int64_t>(packet.packet.first_frame);
     RangeDecoder rc(packet.packet.payload.data(),
                     packet.packet.payload.data() + packet.packet.payload.size());
-    CountingSide side{rc, &state.models, &counts};
+    CountingSide side{rc, &params, &state.models, &counts};
     for (std::uint32_t f = 0; f < packet.packet.frame_count; ++f) {
       code_frame(side, params, state, syntax, tally);
       if (!reconstruct_levels(params, state, syntax, level, motion)) return;
@@ -92,31 +129,50 @@ void count_residuals(const std::vector<std::uint8_t>& bytes, const fapx::Codeboo
   }
 }
 
-// Prints codec/residual_priors.h from the counts.
-void print_priors(const ResidualCounts& counts, const std::string& provenance) {
+// Prints codec/model_priors.h from the counts.
+void print_priors(const PriorCounts& counts, const std::string& provenance) {
   std::printf(
-      "// Initial probabilities of the residual models (spec/bitstream.md 6.2), generated by\n"
+      "// Initial probabilities of the integer models (spec/bitstream.md 6.2), generated by\n"
       "// `build/bench/codec/codec_rates --train-priors` from %s.\n"
-      "// [spatial, temporal][context c][nonzero, negative, more[0..15], mantissa_top[0..15]]:\n"
-      "// P(bit == 0) in 1/65536. Part of the bitstream: changing one changes every stream.\n"
+      "// [family][nonzero, negative, more[0..15], mantissa_top[0..15]]: P(bit == 0) in\n"
+      "// 1/65536. Part of the bitstream: changing one changes every stream.\n"
       "#pragma once\n\n#include <array>\n#include <cstdint>\n\nnamespace fapx::codec {\n\n"
-      "inline constexpr std::array<std::array<std::array<std::uint16_t, 34>, 3>, 2> "
-      "kResidualPriorP0 = {{\n",
+      "// Families: residual[mode][c] (mode x 3 + c), plain_delta[c], plain_intra, rep_delta\n"
+      "// (bounded modes), rep_delta (patterns only).\n"
+      "inline constexpr int kPriorResidual = 0;\n"
+      "inline constexpr int kPriorPlainDelta = 6;\n"
+      "inline constexpr int kPriorPlainIntra = 9;\n"
+      "inline constexpr int kPriorRepDelta = 10;\n"
+      "inline constexpr int kPriorRepDeltaPatternsOnly = 11;\n"
+      "inline constexpr int kPriorFamilies = 12;\n\n"
+      "inline constexpr std::array<std::array<std::uint16_t, 34>, kPriorFamilies> kIntPriorP0 = "
+      "{{\n",
       provenance.c_str());
-  for (const auto& mode : counts.n) {
-    std::printf("    {{\n");
-    for (const auto& c : mode) {
-      std::printf("        {");
-      for (std::size_t node = 0; node < c.size(); ++node) {
-        const double p = (c[node][0] + 1.0) / (c[node][0] + c[node][1] + 2.0);
-        const long v = std::lround(std::clamp(p * 65536.0, 1024.0, 64512.0));
-        std::printf("%s%ld", node ? ", " : "", v);
-      }
-      std::printf("},\n");
+  for (const auto& family : counts.n) {
+    std::printf("    {");
+    for (std::size_t node = 0; node < family.size(); ++node) {
+      const double p = (family[node][0] + 1.0) / (family[node][0] + family[node][1] + 2.0);
+      const long v = std::lround(std::clamp(p * 65536.0, 1024.0, 64512.0));
+      std::printf("%s%ld", node ? ", " : "", v);
     }
-    std::printf("    }},\n");
+    std::printf("},\n");
   }
-  std::printf("}};\n\n}  // namespace fapx::codec\n");
+  std::printf(
+      "}};\n\n"
+      "// Binary models: mode_coded[0..3], mode_temporal[0..3] (every region), mask_as_header,\n"
+      "// mask_same, frame_number_next.\n"
+      "inline constexpr int kBitPriorModeCoded = 0;\n"
+      "inline constexpr int kBitPriorModeTemporal = 4;\n"
+      "inline constexpr int kBitPriorMaskAsHeader = 8;\n"
+      "inline constexpr int kBitPriorMaskSame = 9;\n"
+      "inline constexpr int kBitPriorFrameNumberNext = 10;\n"
+      "inline constexpr int kBitPriorFamilies = 11;\n\n"
+      "inline constexpr std::array<std::uint16_t, kBitPriorFamilies> kBitPriorP0 = {");
+  for (std::size_t f = 0; f < counts.bits.size(); ++f) {
+    const double p = (counts.bits[f][0] + 1.0) / (counts.bits[f][0] + counts.bits[f][1] + 2.0);
+    std::printf("%s%ld", f ? ", " : "", std::lround(std::clamp(p * 65536.0, 1024.0, 64512.0)));
+  }
+  std::printf("};\n\n}  // namespace fapx::codec\n");
 }
 
 // The tracks the default codebook holds out (scripts/learn_default_codebook.sh).
@@ -171,7 +227,7 @@ int main(int argc, char** argv) {
   if (!save_file.empty()) fapx::save_codebook(save_file, chosen);
   const fapx::Codebook& codebook = chosen;
   if (train_priors) {
-    ResidualCounts counts;
+    PriorCounts counts;
     int trained = 0;
     for (const auto& file : files) {
       if (held_out(file)) continue;
@@ -179,14 +235,17 @@ int main(int argc, char** argv) {
       if (track.frames.size() < 2) continue;
       ++trained;
       for (int q : {1, 2, 4, 8, 16}) {
-        fapx::EncodeOptions options;
-        options.quant = q;
-        count_residuals(fapx::encode_track(track, codebook, options), codebook, counts);
+        for (bool patterns_only : {false, true}) {
+          fapx::EncodeOptions options;
+          options.quant = q;
+          options.patterns_only = patterns_only;
+          count_decisions(fapx::encode_track(track, codebook, options), codebook, counts);
+        }
       }
     }
     print_priors(counts, "the " + std::to_string(trained) +
                              " real tracks of more than one frame that the default codebook "
-                             "trains on, at Q = 1, 2, 4, 8, 16");
+                             "trains on, at Q = 1, 2, 4, 8, 16, with and without --patterns-only");
     return 0;
   }
   const std::vector<int> quants = {1, 2, 4, 8, 16};
