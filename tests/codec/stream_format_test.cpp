@@ -7,6 +7,8 @@
 #include <string>
 
 #include "codec/codec.h"
+#include "codec/frame_syntax.h"
+#include "codec/model_priors.h"
 #include "codec/stream_format.h"
 #include "codec/wire.h"
 #include "codec_test_support.h"
@@ -119,8 +121,9 @@ TEST(StreamFormat, PacketPositionCompactWhenAlignedExplicitOtherwise) {
     std::size_t framing;  // bytes besides the payload
   };
   // sync 2 + length 1 + position (1 or 2) [+ frame_count] + crc 4
-  const Case cases[] = {{0, 25, 25, 8}, {75, 25, 25, 8},   {100, 8, 25, 9},    {30, 25, 25, 9},
-                        {0, 10, 0, 9},      {2500, 7, 25, 10},  {3200, 25, 25, 9},   {1u << 13, 1, 0, 11}, {1u << 20, 3, 7, 12}};
+  const Case cases[] = {{0, 25, 25, 8},    {75, 25, 25, 8},      {100, 8, 25, 9},
+                        {30, 25, 25, 9},   {0, 10, 0, 9},        {2500, 7, 25, 10},
+                        {3200, 25, 25, 9}, {1u << 13, 1, 0, 11}, {1u << 20, 3, 7, 12}};
   for (const Case& c : cases) {
     std::vector<std::uint8_t> out = {0xEE};  // the packet need not start the buffer
     codec::write_packet(out, c.first, c.count, payload, c.period);
@@ -184,6 +187,43 @@ TEST(StreamFormat, Version1StreamsAreRefusedByName) {
     }
   }
   EXPECT_GT(seen, 0) << "the version 1.0 golden streams are kept to check this";
+}
+
+TEST(StreamFormat, IntraRepPriorsFollowEachPatternsRange) {
+  // Two patterns of one region, one trained on positive representative values, one on
+  // negative ones: at the start of a packet each prices its own side cheaper.
+  Codebook codebook = testing::hand_codebook();
+  auto& patterns = codebook.regions[0].patterns;
+  patterns[0].rep_min = 100;  // FAPU; the rep FAP 4 has QP 2, so levels 50..100 at Q=1
+  patterns[0].rep_max = 200;
+  patterns[1].rep_min = -200;
+  patterns[1].rep_max = -100;
+  patterns[2].rep_min = 0;
+  patterns[2].rep_max = 0;
+  const codec::CodingParams params =
+      codec::make_coding_params(codebook, wire::kQuantModeFapQuant, 1, 0, false, {}, "test");
+  const auto& rep_intra = params.initial.region[0].rep_intra;
+  ASSERT_EQ(rep_intra.size(), 3u);
+  EXPECT_LT(codec::int_cost_q8(rep_intra[0], 75), codec::int_cost_q8(rep_intra[0], -75));
+  EXPECT_LT(codec::int_cost_q8(rep_intra[1], -75), codec::int_cost_q8(rep_intra[1], 75));
+  // Inside the range against far outside it, same sign.
+  EXPECT_LT(codec::int_cost_q8(rep_intra[0], 75), codec::int_cost_q8(rep_intra[0], 3000));
+  // A pattern that only ever saw 0 makes 0 the cheap value, and a flat model is in between.
+  EXPECT_LT(codec::int_cost_q8(rep_intra[2], 0), codec::int_cost_q8(codec::IntModel{}, 0));
+  EXPECT_GT(codec::int_cost_q8(rep_intra[2], 75), codec::int_cost_q8(codec::IntModel{}, 75));
+}
+
+TEST(StreamFormat, ResidualModelsStartFromTheTrainedTable) {
+  // The trained tables (codec/model_priors.h) start the residual models where real tracks
+  // leave them: a zero residual is cheaper than with flat models, and so is a small one.
+  const codec::CodingParams params = codec::make_coding_params(
+      testing::hand_codebook(), wire::kQuantModeFapQuant, 4, 0, false, {}, "test");
+  const codec::IntModel& spatial = params.initial.residual[1][0][0];
+  EXPECT_LT(codec::int_cost_q8(spatial, 0), codec::int_cost_q8(codec::IntModel{}, 0));
+  EXPECT_NE(spatial.nonzero.p0, codec::IntModel{}.nonzero.p0);
+  // Every slot starts from the same row of the table.
+  for (const auto& slot : params.initial.residual)
+    EXPECT_EQ(slot[0][0].nonzero.p0, codec::kIntPriorP0[codec::kPriorResidual][0]);
 }
 
 }  // namespace
