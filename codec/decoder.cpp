@@ -45,6 +45,7 @@ struct StreamDecoder::Impl {
   codec::CodingState state;
   codec::FrameSyntax syntax;
   codec::ElementTally tally;
+  codec::ElementTally packet_tally;  // one packet's, added to tally when the packet is good
   StreamDescription description;
   StreamStats stats;
   std::vector<std::string> warnings;
@@ -147,7 +148,8 @@ struct StreamDecoder::Impl {
       out_info.resize(packet.frame_count);
     }
     out_count = 0;
-    codec::ElementTally local;
+    codec::ElementTally& local = packet_tally;
+    local.element.fill(0);
     local.region.assign(params.regions.size() + 1, 0);
     state.reset(params);
     codec::RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
@@ -173,9 +175,9 @@ struct StreamDecoder::Impl {
       FrameInfo& info = out_info[f];
       info.concealed = false;
       info.intra = intra;
-      info.pattern_index.assign(params.regions.size(), -1);
+      info.pattern_index.resize(params.regions.size());  // allocates once per slot
       for (std::size_t k = 0; k < params.regions.size(); ++k)
-        if (syntax.region[k].active) info.pattern_index[k] = syntax.region[k].pattern;
+        info.pattern_index[k] = syntax.region[k].active ? syntax.region[k].pattern : -1;
       const auto rounded = static_cast<std::int64_t>((rc.tell_q8() + 128) / 256);
       info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
       coded_bits += rounded - previous_bits;

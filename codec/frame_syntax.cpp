@@ -150,56 +150,75 @@ void CodingState::reset(const CodingParams& params) {
   models = params.initial;
 }
 
+namespace {
+
+// |level| <= kMaxLevel, as one unsigned comparison (no branch).
+inline bool level_out_of_range(std::int64_t value) {
+  return static_cast<std::uint64_t>(value + wire::kMaxLevel) >
+         static_cast<std::uint64_t>(2 * wire::kMaxLevel);
+}
+
+inline std::uint64_t magnitude_of(std::int64_t value) {
+  return static_cast<std::uint64_t>(value < 0 ? -value : value);
+}
+
+// Decayed sum of absolute prediction errors (a window of about 4 frames).
+inline void track_error(std::uint64_t& sum, std::int64_t error) {
+  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude_of(error), 1u << 20);
+}
+
+}  // namespace
+
+// Damage is collected in a flag and checked once per region: the checks never fire on a
+// good stream, and the per-FAP work stays free of early exits.
 bool reconstruct_levels(const CodingParams& params, const CodingState& state,
                         const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
                         std::array<std::int64_t, kFapCount>& motion) {
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionSyntax& rs = frame.region[k];
     if (!rs.active) continue;
-    if (rs.rep > wire::kMaxLevel || rs.rep < -wire::kMaxLevel) return false;
+    if (level_out_of_range(rs.rep)) return false;
     const RegionTable& region = params.regions[k];
     const PatternTable& pattern = region.patterns[static_cast<std::size_t>(rs.pattern)];
+    const double* ratio = pattern.ratio.data();
+    const int* faps = region.faps.data();
+    const std::size_t count = region.faps.size();
     const bool temporal = rs.mode == wire::kResidualTemporal;
-    const std::int64_t rep_motion = rs.rep - state.prev_rep[k];
-    for (std::size_t j = 0; j < region.faps.size(); ++j) {
-      const std::size_t i = fap_index(region.faps[j]);
-      if (!frame.mask.test(i)) continue;
-      if (!round_level(pattern.ratio[j] * static_cast<double>(rep_motion), motion[i])) return false;
-      std::int64_t prediction;
-      if (temporal && state.prev_mask.test(i)) {
-        prediction = state.prev_level[i] + motion[i] + velocity(state, i);
-      } else if (!round_level(pattern.ratio[j] * static_cast<double>(rs.rep), prediction)) {
-        return false;
-      }
-      const std::int64_t value =
-          rs.mode == wire::kResidualNone ? prediction : prediction + frame.coded[i];
-      if (value > wire::kMaxLevel || value < -wire::kMaxLevel) return false;
+    const bool residual = rs.mode != wire::kResidualNone;
+    const double rep = static_cast<double>(rs.rep);
+    const double rep_motion = static_cast<double>(rs.rep - state.prev_rep[k]);
+    bool bad = false;
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t i = fap_index(faps[j]);
+      if (!frame.mask[i]) continue;
+      std::int64_t moved = 0;
+      std::int64_t spatial = 0;
+      bad |= !round_level(ratio[j] * rep_motion, moved);
+      const bool from_previous = temporal && state.prev_mask[i];
+      // The spatial prediction is only checked where it is used.
+      bad |= !round_level(ratio[j] * rep, spatial) && !from_previous;
+      const std::int64_t prediction =
+          from_previous ? state.prev_level[i] + moved + velocity(state, i) : spatial;
+      const std::int64_t value = prediction + (residual ? frame.coded[i] : 0);
+      bad |= level_out_of_range(value);
+      motion[i] = moved;
       level[i] = value;
     }
+    if (bad) return false;
   }
   const bool intra = !state.have_prev;
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    const std::size_t i = fap_index(fap);
-    if (params.region_of[i] >= 0 || !frame.mask.test(i)) continue;
+  bool bad = false;
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    if (params.region_of[i] >= 0 || !frame.mask[i]) continue;
     motion[i] = 0;
-    const std::int64_t value = !intra && state.prev_mask.test(i)
-                                   ? state.prev_level[i] + velocity(state, i) + frame.coded[i]
-                                   : frame.coded[i];
-    if (value > wire::kMaxLevel || value < -wire::kMaxLevel) return false;
+    const bool from_previous = !intra && state.prev_mask[i];
+    const std::int64_t value =
+        (from_previous ? state.prev_level[i] + velocity(state, i) : 0) + frame.coded[i];
+    bad |= level_out_of_range(value);
     level[i] = value;
   }
-  return true;
+  return !bad;
 }
-
-namespace {
-
-// Decayed sum of absolute prediction errors (a window of about 4 frames).
-void track_error(std::uint64_t& sum, std::int64_t error) {
-  const std::uint64_t magnitude = static_cast<std::uint64_t>(error < 0 ? -error : error);
-  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20);
-}
-
-}  // namespace
 
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
@@ -220,40 +239,34 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
     state.prev_rep[k] = rs.rep;
     state.prev_mode[k] = rs.mode;
   }
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    const std::size_t i = fap_index(fap);
-    if (!frame.mask.test(i)) {
-      state.have_change.reset(i);
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    if (!frame.mask[i]) {
+      state.have_change[i] = false;
       continue;
     }
-    const bool region_fap = params.region_of[i] >= 0;
-    const bool coded = region_fap
-                           ? frame.region[static_cast<std::size_t>(params.region_of[i])].mode !=
-                                 wire::kResidualNone
-                           : true;
-    std::int64_t magnitude = 0;
-    if (!region_fap && (intra || !state.prev_mask.test(i))) {
-      magnitude = 1;
-    } else if (coded) {
-      magnitude = std::min<std::int64_t>(frame.coded[i] < 0 ? -frame.coded[i] : frame.coded[i],
-                                         kPlainContexts - 1);
-    }
-    state.prev_delta_ctx[i] = static_cast<std::uint8_t>(magnitude);
-    if (!intra && state.prev_mask.test(i)) {
+    const int region = params.region_of[i];
+    const bool region_fap = region >= 0;
+    const bool from_previous = !intra && state.prev_mask[i];
+    // Context c (spec 6.3): |coded| capped at 2; 1 after an intra plain FAP, 0 after a
+    // region without residual.
+    const bool coded =
+        !region_fap || frame.region[static_cast<std::size_t>(region)].mode != wire::kResidualNone;
+    const std::uint64_t capped =
+        std::min<std::uint64_t>(magnitude_of(frame.coded[i]), kPlainContexts - 1);
+    const std::uint64_t context = !region_fap && !from_previous ? 1 : coded ? capped : 0;
+    state.prev_delta_ctx[i] = static_cast<std::uint8_t>(context);
+    if (from_previous) {
       const std::int64_t change = level[i] - state.prev_level[i] - motion[i];
       track_error(state.err_hold[i], change);
-      if (state.have_change.test(i))
-        track_error(state.err_velocity[i], change - state.last_change[i]);
+      if (state.have_change[i]) track_error(state.err_velocity[i], change - state.last_change[i]);
       state.last_change[i] = change;
-      state.have_change.set(i);
-    } else {
-      state.have_change.reset(i);
     }
+    state.have_change[i] = from_previous;
     state.prev_level[i] = level[i];
   }
   state.prev_mask = frame.mask;
-  if (frame.mask.test(0)) state.prev_viseme = frame.viseme;
-  if (frame.mask.test(1)) state.prev_expression = frame.expression;
+  if (frame.mask[0]) state.prev_viseme = frame.viseme;
+  if (frame.mask[1]) state.prev_expression = frame.expression;
   state.prev_frame_number = frame.frame_number;
   state.have_prev = true;
 }

@@ -145,15 +145,16 @@ struct CodingState {
 };
 
 // The velocity term of the temporal predictions of FAP index i and of region k's rep_level.
+// (& rather than &&, and a select: the comparison depends on the data, a branch on it
+// would be mispredicted often.)
 inline std::int64_t velocity(const CodingState& state, std::size_t i) {
-  return state.have_change.test(i) && state.err_velocity[i] < state.err_hold[i]
-             ? state.last_change[i]
-             : 0;
+  const bool use = state.have_change[i] & (state.err_velocity[i] < state.err_hold[i]);
+  return use ? state.last_change[i] : 0;
 }
 inline std::int64_t rep_velocity(const CodingState& state, std::size_t k) {
-  return state.rep_have_change[k] && state.rep_err_velocity[k] < state.rep_err_hold[k]
-             ? state.rep_last_change[k]
-             : 0;
+  const bool use =
+      (state.rep_have_change[k] != 0) & (state.rep_err_velocity[k] < state.rep_err_hold[k]);
+  return use ? state.rep_last_change[k] : 0;
 }
 // rep_level predicted for an inter frame.
 inline std::int64_t rep_prediction(const CodingState& state, std::size_t k) {
@@ -172,9 +173,13 @@ inline bool region_active(const RegionTable& region, const std::bitset<kFapCount
 
 // round(x) as a level, false when x is beyond what a level may be.
 inline bool round_level(double x, std::int64_t& out) {
-  if (!(std::fabs(x) < static_cast<double>(wire::kMaxLevel))) return false;
-  // Half away from zero, written out so that it is cheap and the same everywhere.
-  out = x >= 0 ? static_cast<std::int64_t>(x + 0.5) : -static_cast<std::int64_t>(0.5 - x);
+  // Half away from zero: trunc(|x| + 0.5) with the sign of x. |x| + 0.5 is the same
+  // binary64 sum as 0.5 - x for negative x, so this is the spec's formula, without a
+  // branch on the sign (which the data makes unpredictable).
+  const double magnitude = std::fabs(x);
+  if (!(magnitude < static_cast<double>(wire::kMaxLevel))) return false;
+  const auto rounded = static_cast<std::int64_t>(magnitude + 0.5);
+  out = x < 0 ? -rounded : rounded;
   return true;
 }
 

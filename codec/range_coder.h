@@ -25,14 +25,14 @@ struct BitModel {
   std::uint16_t p0 = kProbOne / 2;
   std::uint8_t count = 0;
 
+  // Written as selects, not branches: the bit is what the coder cannot predict.
   void update(int bit) {
     const int shift = kAdaptShift[count];
-    if (count < kMaturedCount) ++count;
-    if (bit) {
-      p0 = static_cast<std::uint16_t>(p0 - (p0 >> shift));
-    } else {
-      p0 = static_cast<std::uint16_t>(p0 + ((kProbOne - p0) >> shift));
-    }
+    count = static_cast<std::uint8_t>(count + (count < kMaturedCount));
+    const std::uint32_t p = p0;
+    const std::uint32_t down = p - (p >> shift);
+    const std::uint32_t up = p + ((kProbOne - p) >> shift);
+    p0 = static_cast<std::uint16_t>(bit ? down : up);
   }
 };
 
@@ -124,15 +124,10 @@ class RangeDecoder {
 
   int decode(BitModel& model) {
     const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
+    const int bit = code_ >= bound;
+    // Selects rather than a branch on the decoded bit (a mispredicted branch per bin).
+    code_ -= bit ? bound : 0u;
+    range_ = bit ? range_ - bound : bound;
     model.update(bit);
     normalize();
     return bit;
