@@ -111,7 +111,7 @@ struct StreamEncoder::Impl {
     bool has_prev;           // the FAP was masked in the previous frame
     std::int64_t held_base;  // previous level + velocity (temporal prediction less motion)
     // Lower bounds of the residual bits of this FAP and of the ones after it (whatever the
-    // value, one token is coded): a candidate is dropped as soon as it cannot win.
+    // value, the nonzero flag is coded): a candidate is dropped as soon as it cannot win.
     std::uint64_t spatial_floor_rest;
     std::uint64_t temporal_floor_rest;
   };
@@ -157,8 +157,10 @@ struct StreamEncoder::Impl {
       std::uint64_t spatial_rest = 0;
       std::uint64_t temporal_rest = 0;
       for (std::size_t c = count; c-- > 0;) {
-        spatial_rest += codec::int_min_cost_q8(*masked[c].spatial_model);
-        temporal_rest += codec::int_min_cost_q8(*masked[c].temporal_model);
+        const codec::BitModel& s_nz = masked[c].spatial_model->nonzero;
+        const codec::BitModel& t_nz = masked[c].temporal_model->nonzero;
+        spatial_rest += std::min(codec::bit_cost_q8(s_nz, 0), codec::bit_cost_q8(s_nz, 1));
+        temporal_rest += std::min(codec::bit_cost_q8(t_nz, 0), codec::bit_cost_q8(t_nz, 1));
         masked[c].spatial_floor_rest = spatial_rest;
         masked[c].temporal_floor_rest = temporal_rest;
       }

@@ -158,6 +158,10 @@ inline bool level_out_of_range(std::int64_t value) {
          static_cast<std::uint64_t>(2 * wire::kMaxLevel);
 }
 
+inline std::uint64_t magnitude_of(std::int64_t value) {
+  return static_cast<std::uint64_t>(value < 0 ? -value : value);
+}
+
 // Decayed sum of absolute prediction errors (a window of about 4 frames).
 inline void track_error(std::uint64_t& sum, std::int64_t error) {
   sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude_of(error), 1u << 20);
