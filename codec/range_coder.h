@@ -18,12 +18,12 @@ inline constexpr std::uint32_t kProbOne = 1u << wire::kProbBits;
 
 // Adaptation: fast while a context is young, then settles at 1/32 per symbol.
 inline constexpr std::array<std::uint8_t, 12> kAdaptShift = {1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 4, 4};
-inline constexpr std::uint8_t kMaturedCount = 11;
+inline constexpr std::uint16_t kMaturedCount = 11;
 
 // P(bit == 0) in 1/65536, kept inside [3, 65533] by the update rule.
 struct BitModel {
   std::uint16_t p0 = kProbOne / 2;
-  std::uint8_t count = 0;
+  std::uint16_t count = 0;  // not a char type: stores to it cannot alias the coder state
 
   // Written as selects, not branches: the bit is what the coder cannot predict.
   void update(int bit) {
