@@ -28,7 +28,7 @@ struct BitModel {
   // Written as selects, not branches: the bit is what the coder cannot predict.
   void update(int bit) {
     const int shift = kAdaptShift[count];
-    count = static_cast<std::uint8_t>(count + (count < kMaturedCount));
+    count = static_cast<std::uint16_t>(count + (count < kMaturedCount));
     const std::uint32_t p = p0;
     const std::uint32_t down = p - (p >> shift);
     const std::uint32_t up = p + ((kProbOne - p) >> shift);
@@ -134,11 +134,8 @@ class RangeDecoder {
   }
   int decode_bypass() {
     range_ >>= 1;
-    int bit = 0;
-    if (code_ >= range_) {
-      code_ -= range_;
-      bit = 1;
-    }
+    const int bit = code_ >= range_;
+    code_ -= bit ? range_ : 0u;
     normalize();
     return bit;
   }

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "codec/frame_syntax.h"
 #include "codec/int_coder.h"
 #include "codec/range_coder.h"
 
@@ -116,6 +117,71 @@ TEST(IntCoder, RoundTripsEdgeValuesAndCostMatchesTell) {
   EXPECT_EQ(dec.tell_q8(), told);
   // The encoder's estimates (from the same models) sum to what tell() measured, within 1%.
   EXPECT_NEAR(static_cast<double>(estimated), static_cast<double>(told), 0.01 * told + 256 * 8);
+}
+
+// The update written as selects against the spec's rule (5.1), written as branches.
+TEST(BitModel, UpdateFollowsTheSpecRule) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 20000; ++trial) {
+    BitModel model;
+    model.p0 = static_cast<std::uint16_t>(3 + rng() % (kProbOne - 5));
+    model.count = static_cast<std::uint16_t>(rng() % (kMaturedCount + 1));
+    const int bit = static_cast<int>(rng() & 1);
+    const int shift = kAdaptShift[model.count];
+    const std::uint32_t expected =
+        bit ? model.p0 - (model.p0 >> shift) : model.p0 + ((kProbOne - model.p0) >> shift);
+    const int expected_count = model.count < kMaturedCount ? model.count + 1 : model.count;
+    model.update(bit);
+    ASSERT_EQ(model.p0, expected) << "trial " << trial;
+    ASSERT_EQ(model.count, expected_count) << "trial " << trial;
+  }
+  // Repeated ones and zeros stop at the ends of [3, 65533].
+  BitModel ones;
+  BitModel zeros;
+  for (int i = 0; i < 2000; ++i) {
+    ones.update(1);
+    zeros.update(0);
+  }
+  EXPECT_GE(ones.p0, 3u);
+  EXPECT_LE(zeros.p0, kProbOne - 3);
+}
+
+// round_level without a branch on the sign against the spec's formula (section 1).
+TEST(RoundLevel, MatchesTheSpecFormula) {
+  auto spec_round = [](double x) {
+    return x >= 0 ? static_cast<std::int64_t>(std::trunc(x + 0.5))
+                  : -static_cast<std::int64_t>(std::trunc(0.5 - x));
+  };
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            0.5,
+                            -0.5,
+                            1.5,
+                            -1.5,
+                            2.5,
+                            -2.5,
+                            0.49999999999999994,
+                            -0.49999999999999994,
+                            1e12 + 0.5,
+                            -1e12 - 0.5};
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> wide(-1e6, 1e6);
+  std::uniform_int_distribution<int> halves(-4000, 4000);
+  for (int i = 0; i < 20000; ++i) {
+    xs.push_back(wide(rng));
+    xs.push_back(halves(rng) * 0.5);
+  }
+  for (double x : xs) {
+    std::int64_t out = 0;
+    ASSERT_TRUE(round_level(x, out)) << x;
+    ASSERT_EQ(out, spec_round(x)) << x;
+  }
+  std::int64_t out = 0;
+  EXPECT_FALSE(round_level(static_cast<double>(wire::kMaxLevel), out));
+  EXPECT_FALSE(round_level(-static_cast<double>(wire::kMaxLevel), out));
+  EXPECT_FALSE(round_level(std::nan(""), out));
+  EXPECT_TRUE(round_level(static_cast<double>(wire::kMaxLevel) - 1, out));
+  EXPECT_EQ(out, wire::kMaxLevel - 1);
 }
 
 TEST(BitModel, PriorsFromCounts) {
