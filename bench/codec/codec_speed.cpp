@@ -4,18 +4,24 @@
 // >= 1,000,000 frames/s, encode >= 100,000 frames/s. Decoding is timed REPEATS times
 // (default 3) and the fastest run is reported: on a shared machine the others' load slows
 // a run down (caches, the sibling hyperthread), never speeds it up.
+// codec_speed --coder: the integer coder alone (spec/bitstream.md 5.3), nanoseconds per
+// decoded integer on two generated sources, over one range decoder and over two and four
+// independent ones interleaved (what a format with several coders per packet would gain).
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <random>
+#include <string_view>
 #include <vector>
 
 #include "codec/decoder.h"
 #include "codec/encoder.h"
+#include "codec/int_coder.h"
 #include "core/fap_table.h"
 #include "patterns/codebook.h"
 
@@ -130,9 +136,94 @@ void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patter
   if (checksum == 12345.678) std::printf("\n");  // keeps the sink from being optimised away
 }
 
+// Decodes values coded round-robin over Coders range coders, one model per context;
+// returns the fastest of 5 runs in ns per value.
+template <int Coders>
+double coder_ns_per_int(const std::vector<std::int64_t>& values, std::size_t contexts,
+                        double& bits_per_int) {
+  std::array<std::vector<std::uint8_t>, Coders> payload;
+  {
+    std::vector<fapx::codec::RangeEncoder> encoders;
+    for (auto& p : payload) encoders.emplace_back(p);
+    std::vector<fapx::codec::IntModel> models(contexts);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      fapx::codec::encode_int(encoders[i % Coders], models[i % contexts], values[i]);
+    for (auto& e : encoders) e.finish();
+  }
+  double bytes = 0;
+  for (const auto& p : payload) bytes += static_cast<double>(p.size());
+  bits_per_int = 8.0 * bytes / static_cast<double>(values.size());
+  double best = 0;
+  std::int64_t checksum = 0;
+  for (int run = 0; run < 5; ++run) {
+    std::vector<fapx::codec::IntModel> models(contexts);
+    const double start = cpu_seconds();
+    // Decoders as separate locals, so that the compiler keeps each one's state in registers.
+    auto decoder = [&](int c) {
+      return fapx::codec::RangeDecoder(payload[static_cast<std::size_t>(c)].data(),
+                                       payload[static_cast<std::size_t>(c)].data() +
+                                           payload[static_cast<std::size_t>(c)].size());
+    };
+    if constexpr (Coders == 1) {
+      auto d0 = decoder(0);
+      for (std::size_t i = 0; i < values.size(); ++i)
+        checksum += fapx::codec::decode_int(d0, models[i % contexts]);
+    } else if constexpr (Coders == 2) {
+      auto d0 = decoder(0);
+      auto d1 = decoder(1);
+      for (std::size_t i = 0; i + 1 < values.size(); i += 2) {
+        checksum += fapx::codec::decode_int(d0, models[i % contexts]);
+        checksum += fapx::codec::decode_int(d1, models[(i + 1) % contexts]);
+      }
+    } else {
+      static_assert(Coders == 4);
+      auto d0 = decoder(0);
+      auto d1 = decoder(1);
+      auto d2 = decoder(2);
+      auto d3 = decoder(3);
+      for (std::size_t i = 0; i + 3 < values.size(); i += 4) {
+        checksum += fapx::codec::decode_int(d0, models[i % contexts]);
+        checksum += fapx::codec::decode_int(d1, models[(i + 1) % contexts]);
+        checksum += fapx::codec::decode_int(d2, models[(i + 2) % contexts]);
+        checksum += fapx::codec::decode_int(d3, models[(i + 3) % contexts]);
+      }
+    }
+    const double s = cpu_seconds() - start;
+    if (run == 0 || s < best) best = s;
+  }
+  if (checksum == 123456789) std::printf("\n");  // keeps the decoding from being optimised away
+  return 1e9 * best / static_cast<double>(values.size());
+}
+
+// Signed values of geometric magnitude (mean about `spread`), 12 contexts in turn.
+void coder_bench() {
+  std::printf("codec_speed --coder: int(m) decoding, ns per integer (thread CPU time)\n");
+  std::mt19937 rng(3);
+  for (double spread : {0.3, 2.5}) {
+    std::exponential_distribution<double> magnitude(1.0 / spread);
+    std::vector<std::int64_t> values(4000000);
+    for (auto& v : values) {
+      const auto m = static_cast<std::int64_t>(std::floor(magnitude(rng)));
+      v = rng() & 1 ? m : -m;
+    }
+    double bits1 = 0, bits2 = 0, bits4 = 0;
+    const double one = coder_ns_per_int<1>(values, 12, bits1);
+    const double two = coder_ns_per_int<2>(values, 12, bits2);
+    const double four = coder_ns_per_int<4>(values, 12, bits4);
+    std::printf(
+        "mean |v| %.1f: %.2f bits/int; 1 coder %.1f ns, 2 interleaved %.1f ns, 4 interleaved "
+        "%.1f ns\n",
+        spread, bits1, one, two, four);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string_view(argv[1]) == "--coder") {
+    coder_bench();
+    return 0;
+  }
   const long frames = argc > 1 ? std::atol(argv[1]) : 200000;
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   std::printf("codec_speed: thread CPU time, all 68 FAPs, default codebook\n");
