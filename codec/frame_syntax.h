@@ -151,12 +151,13 @@ struct CodingState {
 // (& rather than &&, and a select: the comparison depends on the data, a branch on it
 // would be mispredicted often.)
 inline std::int64_t velocity(const CodingState& state, std::size_t i) {
-  const bool use = state.have_change[i] & (state.err_velocity[i] < state.err_hold[i]);
+  const int use = static_cast<int>(state.have_change[i]) &
+                  static_cast<int>(state.err_velocity[i] < state.err_hold[i]);
   return use ? state.last_change[i] : 0;
 }
 inline std::int64_t rep_velocity(const CodingState& state, std::size_t k) {
-  const bool use =
-      (state.rep_have_change[k] != 0) & (state.rep_err_velocity[k] < state.rep_err_hold[k]);
+  const int use = static_cast<int>(state.rep_have_change[k] != 0) &
+                  static_cast<int>(state.rep_err_velocity[k] < state.rep_err_hold[k]);
   return use ? state.rep_last_change[k] : 0;
 }
 // rep_level predicted for an inter frame.
