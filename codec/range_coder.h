@@ -18,21 +18,21 @@ inline constexpr std::uint32_t kProbOne = 1u << wire::kProbBits;
 
 // Adaptation: fast while a context is young, then settles at 1/32 per symbol.
 inline constexpr std::array<std::uint8_t, 12> kAdaptShift = {1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 4, 4};
-inline constexpr std::uint8_t kMaturedCount = 11;
+inline constexpr std::uint16_t kMaturedCount = 11;
 
 // P(bit == 0) in 1/65536, kept inside [3, 65533] by the update rule.
 struct BitModel {
   std::uint16_t p0 = kProbOne / 2;
-  std::uint8_t count = 0;
+  std::uint16_t count = 0;  // not a char type: stores to it cannot alias the coder state
 
+  // Written as selects, not branches: the bit is what the coder cannot predict.
   void update(int bit) {
     const int shift = kAdaptShift[count];
-    if (count < kMaturedCount) ++count;
-    if (bit) {
-      p0 = static_cast<std::uint16_t>(p0 - (p0 >> shift));
-    } else {
-      p0 = static_cast<std::uint16_t>(p0 + ((kProbOne - p0) >> shift));
-    }
+    count = static_cast<std::uint16_t>(count + (count < kMaturedCount));
+    const std::uint32_t p = p0;
+    const std::uint32_t down = p - (p >> shift);
+    const std::uint32_t up = p + ((kProbOne - p) >> shift);
+    p0 = static_cast<std::uint16_t>(bit ? down : up);
   }
 };
 
@@ -124,26 +124,18 @@ class RangeDecoder {
 
   int decode(BitModel& model) {
     const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
+    const int bit = code_ >= bound;
+    // Selects rather than a branch on the decoded bit (a mispredicted branch per bin).
+    code_ -= bit ? bound : 0u;
+    range_ = bit ? range_ - bound : bound;
     model.update(bit);
     normalize();
     return bit;
   }
   int decode_bypass() {
     range_ >>= 1;
-    int bit = 0;
-    if (code_ >= range_) {
-      code_ -= range_;
-      bit = 1;
-    }
+    const int bit = code_ >= range_;
+    code_ -= bit ? range_ : 0u;
     normalize();
     return bit;
   }
