@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "codec/frame_syntax.h"
+#include "codec/region_search.h"
 #include "codec/stream_format.h"
 #include "codec/wire.h"
 #include "core/error.h"
@@ -12,21 +13,6 @@
 namespace fapx {
 
 using codec::fap_index;
-
-namespace {
-
-// Patterns-only: the rate-distortion weight, in 1/256 bit per squared FAPU of error
-// (spec/bitstream.md, "Encoder decisions"): one bit is worth an error of 32 FAPU on one
-// FAP, the scale of the pattern model's own error (measured on the real tracks: this
-// weight cut patterns-only rates by 28% for 6% more error than a weight 256 times larger).
-constexpr double kPatternsOnlyLambdaQ8 = 0.25;
-
-std::int64_t rep_candidate(double value) {
-  const double limit = static_cast<double>(wire::kMaxInputLevel);
-  return std::llround(std::clamp(value, -limit, limit));
-}
-
-}  // namespace
 
 struct StreamEncoder::Impl {
   TrackInfo track;
@@ -54,6 +40,8 @@ struct StreamEncoder::Impl {
   std::array<double, kFapCount> scaled{};        // input / step
   std::array<std::int64_t, kFapCount> level{};
   std::array<std::int64_t, kFapCount> motion{};
+  std::unique_ptr<codec::RegionSearch> search;
+  bool check_search = false;
 
   void start(const FapFrame& first) {
     header.fap_mask = first.mask;
@@ -61,6 +49,7 @@ struct StreamEncoder::Impl {
         codec::make_coding_params(*codebook, header.quant_mode, header.fap_quant, header.max_error,
                                   header.patterns_only(), header.fap_mask, "codebook");
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
+    search = std::make_unique<codec::RegionSearch>(params);
     tally.region.assign(params.regions.size() + 1, 0);
     stats.region_names.clear();
     for (const auto& region : params.regions) stats.region_names.push_back(region.name);
@@ -90,237 +79,26 @@ struct StreamEncoder::Impl {
     }
   }
 
-  std::uint32_t mode_cost(const codec::RegionModels& rm, std::size_t ctx, int mode,
-                          bool intra) const {
-    if (mode == wire::kResidualNone) return codec::bit_cost_q8(rm.mode_coded[ctx], 0);
-    std::uint32_t cost = codec::bit_cost_q8(rm.mode_coded[ctx], 1);
-    if (!intra) cost += codec::bit_cost_q8(rm.mode_temporal[ctx], mode == wire::kResidualTemporal);
-    return cost;
-  }
-
-  // Per masked FAP of the region being chosen: what every candidate needs, gathered once
-  // (the candidate loop below runs up to 21 times per region and frame).
-  struct MaskedFap {
-    std::size_t j;  // index into region.faps
-    std::size_t i;  // FAP index
-    double y;       // scaled input
-    double step;
-    std::int64_t target;
-    const codec::IntModel* spatial_model;
-    const codec::IntModel* temporal_model;
-    bool has_prev;           // the FAP was masked in the previous frame
-    std::int64_t held_base;  // previous level + velocity (temporal prediction less motion)
-    // Lower bounds of the residual bits of this FAP and of the ones after it (whatever the
-    // value, the nonzero flag is coded): a candidate is dropped as soon as it cannot win.
-    std::uint64_t spatial_floor_rest;
-    std::uint64_t temporal_floor_rest;
-  };
-  std::array<MaskedFap, kFapCount> masked{};
-  std::array<std::int64_t, kFapCount> spatial{};  // per masked FAP, the candidate's residuals
-  std::array<std::int64_t, kFapCount> temporal{};
-  std::array<std::int64_t, kFapCount> chosen_coded{};
-
-  // Chooses pattern, rep_level and residual mode of one region by rate (bounded error) or
-  // by rate + lambda x distortion (patterns only), and fills the residuals.
-  void choose_region(std::size_t k, const std::bitset<kFapCount>& mask) {
-    const codec::RegionTable& region = params.regions[k];
-    const codec::RegionModels& rm = state.models.region[k];
-    codec::RegionSyntax& rs = syntax.region[k];
-    const bool intra = !state.have_prev;
-    const int prev_ctx = state.prev_pattern[k] + 1;
-    const std::int64_t prev_rep = state.prev_rep[k];
-    const std::int64_t predicted_rep = codec::rep_prediction(state, k);
-    const std::size_t mode_ctx = static_cast<std::size_t>(state.prev_mode[k] + 1);
-
-    std::size_t count = 0;
-    double sum_y2 = 0;
-    for (std::size_t j = 0; j < region.faps.size(); ++j) {
-      const std::size_t i = fap_index(region.faps[j]);
-      if (!mask.test(i)) continue;
-      MaskedFap& mf = masked[count];
-      mf.j = j;
-      mf.i = i;
-      mf.y = scaled[i];
-      mf.step = params.step[i];
-      mf.target = target[i];
-      const std::size_t slot = codec::model_slot(i);
-      mf.spatial_model = &state.models.residual[slot][0][state.prev_delta_ctx[i]];
-      mf.temporal_model = &state.models.residual[slot][1][state.prev_delta_ctx[i]];
-      mf.has_prev = !intra && state.prev_mask.test(i);
-      mf.held_base = mf.has_prev ? state.prev_level[i] + codec::velocity(state, i) : 0;
-      chosen_coded[count] = 0;
-      ++count;
-      sum_y2 += scaled[i] * scaled[i];
-    }
-    const bool full_mask = count == region.faps.size();
-    {
-      std::uint64_t spatial_rest = 0;
-      std::uint64_t temporal_rest = 0;
-      for (std::size_t c = count; c-- > 0;) {
-        const codec::BitModel& s_nz = masked[c].spatial_model->nonzero;
-        const codec::BitModel& t_nz = masked[c].temporal_model->nonzero;
-        spatial_rest += std::min(codec::bit_cost_q8(s_nz, 0), codec::bit_cost_q8(s_nz, 1));
-        temporal_rest += std::min(codec::bit_cost_q8(t_nz, 0), codec::bit_cost_q8(t_nz, 1));
-        masked[c].spatial_floor_rest = spatial_rest;
-        masked[c].temporal_floor_rest = temporal_rest;
-      }
-    }
-
-    // Projection of the frame on every pattern: the best rep level and its squared error.
-    struct Candidate {
-      int pattern;
-      double error;
-      double rep;
-    };
-    std::array<Candidate, 3> best{};
-    std::size_t kept = 0;
-    const int n = static_cast<int>(region.patterns.size());
-    for (int p = 0; p < n; ++p) {
-      const codec::PatternTable& pattern = region.patterns[static_cast<std::size_t>(p)];
-      const double* ratio = pattern.ratio.data();
-      double num = 0;
-      double den = 0;
-      if (full_mask) {
-        for (std::size_t c = 0; c < count; ++c) num += ratio[c] * masked[c].y;
-        den = pattern.norm2;  // the same sum, in the same order
-      } else {
-        for (std::size_t c = 0; c < count; ++c) {
-          const double r = ratio[masked[c].j];
-          num += r * masked[c].y;
-          den += r * r;
-        }
-      }
-      Candidate cand{p, sum_y2, static_cast<double>(prev_rep)};
-      if (den > 0) {
-        cand.rep = num / den;
-        cand.error = sum_y2 - num * num / den;
-      }
-      // Keep the two best by error.
-      if (kept < 2) {
-        best[kept++] = cand;
-        if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
-      } else if (cand.error < best[1].error) {
-        best[1] = cand;
-        if (best[1].error < best[0].error) std::swap(best[0], best[1]);
-      }
-    }
-    // The previous pattern too: switching costs bits.
-    if (state.prev_pattern[k] >= 0 && kept > 0 && best[0].pattern != state.prev_pattern[k] &&
-        (kept < 2 || best[1].pattern != state.prev_pattern[k])) {
-      const int p = state.prev_pattern[k];
-      best[kept++] = Candidate{p, 0, static_cast<double>(prev_rep)};
-    }
-
-    std::uint64_t best_cost = std::numeric_limits<std::uint64_t>::max();
-    codec::RegionSyntax chosen;
-
-    for (std::size_t c = 0; c < kept; ++c) {
-      const int p = best[c].pattern;
-      const codec::PatternTable& pattern = region.patterns[static_cast<std::size_t>(p)];
-      const double* ratio = pattern.ratio.data();
-      std::array<std::int64_t, 7> reps{rep_candidate(best[c].rep), predicted_rep, prev_rep, 0};
-      std::size_t rep_count = intra ? 1 : 3;
-      const std::size_t rep_i = fap_index(pattern.rep_fap);
-      if (mask.test(rep_i)) reps[rep_count++] = target[rep_i];
-      if (params.patterns_only && !intra) {
-        // Between the projection and the prediction: fewer bits for a little more error.
-        const double gap = best[c].rep - static_cast<double>(predicted_rep);
-        for (double t : {0.25, 0.5, 0.75})
-          reps[rep_count++] = rep_candidate(static_cast<double>(predicted_rep) + t * gap);
-      }
-      const std::uint32_t pattern_cost = codec::pattern_index_cost_q8(rm, region, prev_ctx, p);
-      for (std::size_t r = 0; r < rep_count; ++r) {
-        const std::int64_t rep = reps[r];
-        if (r > 0 && std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
-                         reps.begin() + static_cast<long>(r))
-          continue;
-        const std::uint64_t base =
-            pattern_cost + (intra ? codec::int_cost_q8(rm.rep_intra, rep)
-                                  : codec::int_cost_q8(rm.rep_delta, rep - predicted_rep));
-        if (base >= best_cost) continue;  // the residuals can only add to it
-        const std::uint64_t budget = best_cost - base;
-        const double rep_d = static_cast<double>(rep);
-        const double rep_motion_d = static_cast<double>(rep - prev_rep);
-        bool ok = true;
-        bool all_zero = true;
-        double distortion = 0;
-        std::uint64_t spatial_cost = 0;
-        std::uint64_t temporal_cost = intra ? budget : 0;
-        for (std::size_t m = 0; m < count && ok; ++m) {
-          // Both residual modes already cost more than the best choice so far: stop.
-          const MaskedFap& mf = masked[m];
-          if (!params.patterns_only && spatial_cost >= budget && temporal_cost >= budget) {
-            ok = false;
-            break;
-          }
-          // The same with what the remaining FAPs must add; an all-zero spatial residual
-          // is priced without its bits, so the spatial bound holds only once one is nonzero.
-          if (!params.patterns_only && !all_zero &&
-              spatial_cost + mf.spatial_floor_rest >= budget &&
-              (intra || temporal_cost + mf.temporal_floor_rest >= budget)) {
-            ok = false;
-            break;
-          }
-          const double ratio_j = ratio[mf.j];
-          std::int64_t prediction = 0;
-          ok = codec::round_level(ratio_j * rep_d, prediction);
-          if (!ok) break;
-          if (params.patterns_only) {
-            const double e = mf.y - static_cast<double>(prediction);
-            distortion += e * e * mf.step * mf.step;
-            continue;
-          }
-          spatial[m] = mf.target - prediction;
-          all_zero = all_zero && spatial[m] == 0;
-          // A mode already at the budget cannot win: its exact price no longer matters.
-          if (spatial_cost < budget)
-            spatial_cost += codec::int_cost_q8(*mf.spatial_model, spatial[m]);
-          if (!intra) {
-            std::int64_t t_pred = prediction;
-            if (mf.has_prev) {
-              std::int64_t pattern_motion = 0;
-              ok = codec::round_level(ratio_j * rep_motion_d, pattern_motion);
-              t_pred = mf.held_base + pattern_motion;
-            }
-            temporal[m] = mf.target - t_pred;
-            if (temporal_cost < budget)
-              temporal_cost += codec::int_cost_q8(*mf.temporal_model, temporal[m]);
-          }
-        }
-        if (!ok) continue;
-        auto consider = [&](std::uint64_t cost, int mode,
-                            const std::array<std::int64_t, kFapCount>* coded) {
-          if (cost >= best_cost) return;
-          best_cost = cost;
-          chosen = codec::RegionSyntax{true, p, rep, mode};
-          if (coded) std::copy_n(coded->begin(), count, chosen_coded.begin());
-        };
-        if (params.patterns_only) {
-          consider(base + static_cast<std::uint64_t>(distortion * kPatternsOnlyLambdaQ8),
-                   wire::kResidualNone, nullptr);
-          continue;
-        }
-        if (all_zero) {
-          consider(base + mode_cost(rm, mode_ctx, wire::kResidualNone, intra), wire::kResidualNone,
-                   nullptr);
-        } else {
-          consider(base + spatial_cost + mode_cost(rm, mode_ctx, wire::kResidualSpatial, intra),
-                   wire::kResidualSpatial, &spatial);
-        }
-        if (!intra) {
-          consider(base + temporal_cost + mode_cost(rm, mode_ctx, wire::kResidualTemporal, intra),
-                   wire::kResidualTemporal, &temporal);
-        }
-      }
-    }
-    if (best_cost == std::numeric_limits<std::uint64_t>::max()) {
-      // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
-      chosen = codec::RegionSyntax{
-          true, 0, 0, params.patterns_only ? wire::kResidualNone : wire::kResidualSpatial};
-      for (std::size_t m = 0; m < count; ++m) chosen_coded[m] = masked[m].target;
-    }
-    rs = chosen;
-    for (std::size_t m = 0; m < count; ++m) syntax.coded[masked[m].i] = chosen_coded[m];
+  void choose_region(std::size_t k, const FapFrame& frame, long frame_number) {
+    const codec::SearchInput in{&frame.mask, &scaled, &target};
+    const codec::RegionDecision d = search->choose(state, k, in, syntax.coded);
+    syntax.region[k] = d.syntax;
+    if (!check_search) return;
+    std::array<std::int64_t, kFapCount> coded = syntax.coded;
+    const codec::RegionDecision e = search->choose_exhaustive(state, k, in, coded);
+    bool same = e.cost_q8 == d.cost_q8 && e.syntax.pattern == d.syntax.pattern &&
+                e.syntax.rep == d.syntax.rep && e.syntax.mode == d.syntax.mode;
+    for (std::size_t i = 0; i < kFapCount && same; ++i)
+      same = !params.regions[k].fap_set.test(i) || !frame.mask.test(i) ||
+             d.syntax.mode == wire::kResidualNone || coded[i] == syntax.coded[i];
+    if (!same)
+      throw Error("internal error: frame " + std::to_string(frame_number) + " region " +
+                  params.regions[k].name + ": the search chose pattern " +
+                  std::to_string(d.syntax.pattern) + " rep " + std::to_string(d.syntax.rep) +
+                  " mode " + std::to_string(d.syntax.mode) + " at " + std::to_string(d.cost_q8) +
+                  "/256 bit, the exhaustive pricing pattern " + std::to_string(e.syntax.pattern) +
+                  " rep " + std::to_string(e.syntax.rep) + " mode " +
+                  std::to_string(e.syntax.mode) + " at " + std::to_string(e.cost_q8));
   }
 
   void encode_frame(const FapFrame& frame, long frame_number) {
@@ -331,7 +109,7 @@ struct StreamEncoder::Impl {
     syntax.expression = frame.expression;
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
-      if (syntax.region[k].active) choose_region(k, frame.mask);
+      if (syntax.region[k].active) choose_region(k, frame, frame_number);
     }
     const bool intra = !state.have_prev;
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
@@ -484,6 +262,7 @@ void StreamEncoder::finish(std::vector<std::uint8_t>& out) {
 
 const std::vector<FrameInfo>& StreamEncoder::frame_info() const { return impl_->info; }
 void StreamEncoder::set_keep_frame_info(bool keep) { impl_->keep_info = keep; }
+void StreamEncoder::set_check_search(bool check) { impl_->check_search = check; }
 const StreamStats& StreamEncoder::stats() const { return impl_->stats; }
 
 }  // namespace fapx

@@ -40,6 +40,9 @@ class StreamEncoder {
   const std::vector<FrameInfo>& frame_info() const;
   // Keep frame_info() (default true); benchmarks of long streams turn it off.
   void set_keep_frame_info(bool keep);
+  // Tests: price every region's candidates in full as well and throw fapx::Error when the
+  // pruned search decided otherwise (many times slower).
+  void set_check_search(bool check);
   const StreamStats& stats() const;
 
  private:

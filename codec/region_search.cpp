@@ -1,0 +1,556 @@
+#include "codec/region_search.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+namespace fapx::codec {
+
+namespace {
+
+constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
+
+// Patterns-only: the rate-distortion weight, in 1/256 bit per squared FAPU of error
+// (spec/bitstream.md, "Encoder decisions"): one bit is worth an error of 32 FAPU on one
+// FAP, the scale of the pattern model's own error (measured on the real tracks: this
+// weight cut patterns-only rates by 28% for 6% more error than a weight 256 times larger).
+constexpr double kPatternsOnlyLambdaQ8 = 0.25;
+
+std::int64_t rep_candidate(double value) {
+  const double limit = static_cast<double>(wire::kMaxInputLevel);
+  return std::llround(std::clamp(value, -limit, limit));
+}
+
+// round_level() without its range check, for x already known in range: the same value
+// (x + 0.5 and x - 0.5 round symmetrically), without a branch on the sign.
+inline std::int64_t round_in_range(double x) {
+  return static_cast<std::int64_t>(x + std::copysign(0.5, x));
+}
+
+// log2(x) for x >= 1, to within 0.09: the exponent plus the mantissa read linearly.
+inline double rough_log2(double x) {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  const auto exponent = static_cast<int>(bits >> 52) - 1023;
+  const double mantissa =
+      std::bit_cast<double>((bits & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+  return exponent + (mantissa - 1.0);
+}
+
+}  // namespace
+
+RegionSearch::RegionSearch(const CodingParams& params) : params_(&params) {
+  max_abs_ratio_.resize(params.regions.size());
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    for (const PatternTable& pattern : params.regions[k].patterns) {
+      double m = 0;
+      for (double r : pattern.ratio) m = std::max(m, std::fabs(r));
+      max_abs_ratio_[k].push_back(m);
+    }
+  }
+}
+
+void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchInput& in) {
+  region_ = &params_->regions[k];
+  models_ = &state.models.region[k];
+  intra_ = !state.have_prev;
+  prev_rep_ = state.prev_rep[k];
+  predicted_rep_ = rep_prediction(state, k);
+  prev_pattern_ = state.prev_pattern[k];
+  const auto mode_ctx = static_cast<std::size_t>(state.prev_mode[k] + 1);
+  const std::uint32_t coded_cost = bit_cost_q8(models_->mode_coded[mode_ctx], 1);
+  mode_none_cost_ = bit_cost_q8(models_->mode_coded[mode_ctx], 0);
+  mode_spatial_cost_ = coded_cost + (intra_ ? 0 : bit_cost_q8(models_->mode_temporal[mode_ctx], 0));
+  mode_temporal_cost_ = coded_cost + bit_cost_q8(models_->mode_temporal[mode_ctx], 1);
+
+  count_ = 0;
+  sum_y2_ = 0;
+  all_have_prev_ = !intra_;
+  for (std::size_t j = 0; j < region_->faps.size(); ++j) {
+    const std::size_t i = fap_index(region_->faps[j]);
+    if (!in.mask->test(i)) continue;
+    const std::size_t m = count_++;
+    fap_j_[m] = j;
+    fap_i_[m] = i;
+    y_[m] = (*in.scaled)[i];
+    step_[m] = params_->step[i];
+    target_[m] = (*in.target)[i];
+    const std::size_t slot = model_slot(i);
+    spatial_model_[m] = &state.models.residual[slot][0][state.prev_delta_ctx[i]];
+    temporal_model_[m] = &state.models.residual[slot][1][state.prev_delta_ctx[i]];
+    has_prev_[m] = !intra_ && state.prev_mask.test(i);
+    held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
+    all_have_prev_ = all_have_prev_ && has_prev_[m];
+    sum_y2_ += y_[m] * y_[m];
+  }
+  full_mask_ = count_ == region_->faps.size();
+  // Whatever the value, the nonzero flag is coded: its cheaper side bounds each residual.
+  spatial_floor_[count_] = 0;
+  temporal_floor_[count_] = 0;
+  for (std::size_t m = count_; m-- > 0;) {
+    const BitModel& s_nz = spatial_model_[m]->nonzero;
+    const BitModel& t_nz = temporal_model_[m]->nonzero;
+    spatial_floor_[m] =
+        spatial_floor_[m + 1] + std::min(bit_cost_q8(s_nz, 0), bit_cost_q8(s_nz, 1));
+    temporal_floor_[m] =
+        temporal_floor_[m + 1] + std::min(bit_cost_q8(t_nz, 0), bit_cost_q8(t_nz, 1));
+  }
+}
+
+void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
+  // Projection of the frame on every pattern: the best rep level and its squared error;
+  // the two of least error are kept.
+  struct Projection {
+    int pattern;
+    double error;
+    double rep;
+  };
+  std::array<Projection, 3> best{};
+  std::size_t kept = 0;
+  const int n = static_cast<int>(region_->patterns.size());
+  for (int p = 0; p < n; ++p) {
+    const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(p)];
+    const double* ratio = pattern.ratio.data();
+    double num = 0;
+    double den = 0;
+    if (full_mask_) {
+      for (std::size_t m = 0; m < count_; ++m) num += ratio[m] * y_[m];
+      den = pattern.norm2;  // the same sum, in the same order
+    } else {
+      for (std::size_t m = 0; m < count_; ++m) {
+        const double r = ratio[fap_j_[m]];
+        num += r * y_[m];
+        den += r * r;
+      }
+    }
+    Projection proj{p, sum_y2_, static_cast<double>(prev_rep_)};
+    if (den > 0) {
+      proj.rep = num / den;
+      proj.error = sum_y2_ - num * num / den;
+    }
+    if (kept < 2) {
+      best[kept++] = proj;
+      if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
+    } else if (proj.error < best[1].error) {
+      best[1] = proj;
+      if (best[1].error < best[0].error) std::swap(best[0], best[1]);
+    }
+  }
+  // The previous pattern too: switching costs bits.
+  if (prev_pattern_ >= 0 && kept > 0 && best[0].pattern != prev_pattern_ &&
+      (kept < 2 || best[1].pattern != prev_pattern_))
+    best[kept++] = Projection{prev_pattern_, 0, static_cast<double>(prev_rep_)};
+
+  cand_count_ = kept;
+  const int prev_ctx = prev_pattern_ + 1;
+  for (std::size_t c = 0; c < kept; ++c) {
+    Candidate& cand = cand_[c];
+    cand.pattern = best[c].pattern;
+    cand.projected_rep = best[c].rep;
+    const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(cand.pattern)];
+    cand.pattern_cost = pattern_index_cost_q8(*models_, *region_, prev_ctx, cand.pattern);
+    cand.max_abs_ratio = max_abs_ratio_[k][static_cast<std::size_t>(cand.pattern)];
+    for (std::size_t m = 0; m < count_; ++m) cand.ratio[m] = pattern.ratio[fap_j_[m]];
+
+    // Rep levels to try, each once, in a fixed order (ties go to the first).
+    std::array<std::int64_t, kMaxReps> reps{};
+    std::size_t rep_count = 0;
+    reps[rep_count++] = rep_candidate(cand.projected_rep);
+    if (!intra_) {
+      reps[rep_count++] = predicted_rep_;
+      reps[rep_count++] = prev_rep_;
+    }
+    const std::size_t rep_i = fap_index(pattern.rep_fap);
+    if (in.mask->test(rep_i)) reps[rep_count++] = (*in.target)[rep_i];
+    if (params_->patterns_only && !intra_) {
+      // Between the projection and the prediction: fewer bits for a little more error.
+      const double gap = cand.projected_rep - static_cast<double>(predicted_rep_);
+      for (double t : {0.25, 0.5, 0.75})
+        reps[rep_count++] = rep_candidate(static_cast<double>(predicted_rep_) + t * gap);
+    }
+    cand.rep_count = 0;
+    for (std::size_t r = 0; r < rep_count; ++r) {
+      if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), reps[r]) !=
+          reps.begin() + static_cast<long>(r))
+        continue;
+      cand.reps[cand.rep_count++] = reps[r];
+    }
+  }
+}
+
+bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
+  const double limit = static_cast<double>(wire::kMaxLevel);
+  const double rep_d = static_cast<double>(rep);
+  const double motion_d = static_cast<double>(rep - prev_rep_);
+  const bool motion = !intra_ && !params_->patterns_only;  // temporal predictions priced
+  // |ratio x rep| <= max|ratio| x |rep|, also once rounded: one test covers every FAP.
+  if (cand.max_abs_ratio * std::fabs(rep_d) < limit &&
+      (!motion || cand.max_abs_ratio * std::fabs(motion_d) < limit))
+    return true;
+  std::int64_t unused = 0;
+  for (std::size_t m = 0; m < count_; ++m) {
+    if (!round_level(cand.ratio[m] * rep_d, unused)) return false;
+    if (motion && has_prev_[m] && !round_level(cand.ratio[m] * motion_d, unused)) return false;
+  }
+  return true;
+}
+
+std::uint64_t RegionSearch::rep_cost(std::int64_t rep) const {
+  return intra_ ? int_cost_q8(models_->rep_intra, rep)
+                : int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+}
+
+std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t rep,
+                                          std::uint64_t base, std::uint64_t limit,
+                                          std::int64_t* residual, int& mode) const {
+  // An all-zero residual is sent as mode "none", without its bits: until a residual is
+  // nonzero, only the spatial price can be bounded.
+  const std::uint64_t none_total = base + mode_none_cost_;
+  const bool none_alive = none_total < limit;
+  std::uint64_t bits = base + mode_spatial_cost_;
+  if (!none_alive && bits + spatial_floor_[0] >= limit) return kPruned;
+  const double rep_d = static_cast<double>(rep);
+  bool all_zero = true;
+  for (std::size_t m = 0; m < count_; ++m) {
+    const std::int64_t v = target_[m] - round_in_range(cand.ratio[m] * rep_d);
+    residual[m] = v;
+    all_zero = all_zero && v == 0;
+    bits += int_cost_q8(*spatial_model_[m], v);
+    if (bits + spatial_floor_[m + 1] >= limit && (!all_zero || !none_alive)) return kPruned;
+  }
+  if (all_zero) {
+    mode = wire::kResidualNone;
+    return none_alive ? none_total : kPruned;
+  }
+  mode = wire::kResidualSpatial;
+  return bits;
+}
+
+std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t rep,
+                                           std::uint64_t base, std::uint64_t limit,
+                                           std::int64_t* residual) const {
+  std::uint64_t bits = base + mode_temporal_cost_;
+  if (bits + temporal_floor_[0] >= limit) return kPruned;
+  const double rep_d = static_cast<double>(rep);
+  const double motion_d = static_cast<double>(rep - prev_rep_);
+  for (std::size_t m = 0; m < count_; ++m) {
+    const std::int64_t prediction = has_prev_[m]
+                                        ? held_[m] + round_in_range(cand.ratio[m] * motion_d)
+                                        : round_in_range(cand.ratio[m] * rep_d);
+    const std::int64_t v = target_[m] - prediction;
+    residual[m] = v;
+    bits += int_cost_q8(*temporal_model_[m], v);
+    if (bits + temporal_floor_[m + 1] >= limit) return kPruned;
+  }
+  return bits;
+}
+
+RegionDecision RegionSearch::fallback(std::array<std::int64_t, kFapCount>& coded) {
+  // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
+  RegionDecision d;
+  d.syntax = RegionSyntax{true, 0, 0,
+                          params_->patterns_only ? wire::kResidualNone : wire::kResidualSpatial};
+  d.cost_q8 = kPruned;
+  for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = target_[m];
+  return d;
+}
+
+RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
+  // Every (candidate, rep, mode class) is an item with a fixed index; the cheapest item
+  // wins, the first of equals. Items are priced against the cheapest so far and dropped as
+  // soon as they cannot beat it, so the one most likely to win is priced first.
+  struct Pair {
+    std::uint64_t base = 0;  // pattern index + rep_level bits
+    bool valid = false;
+  };
+  std::array<Pair, kMaxCandidates * kMaxReps> pairs{};
+
+  // Estimates, only to pick the first item: residual energy in steps^2 from the pattern
+  // sums, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
+  std::size_t first = SIZE_MAX;
+  double first_estimate = std::numeric_limits<double>::infinity();
+  const double per_fap = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
+  const double fap_q8 = 128.0 * static_cast<double>(count_);
+  auto estimate = [&](double energy) {
+    return fap_q8 * rough_log2(1.0 + 17.08 * std::max(energy, 0.0) * per_fap);
+  };
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    const Candidate& cand = cand_[c];
+    double num = 0, den = 0;                     // spatial: sum r y, sum r^2
+    double d2 = 0, rd = 0, den_held = 0;         // temporal, FAPs with a previous level
+    double y2_new = 0, ry_new = 0, den_new = 0;  // temporal, FAPs without one
+    for (std::size_t m = 0; m < count_; ++m) {
+      const double r = cand.ratio[m];
+      num += r * y_[m];
+      den += r * r;
+      if (has_prev_[m]) {
+        const double d = y_[m] - static_cast<double>(held_[m]);
+        d2 += d * d;
+        rd += r * d;
+        den_held += r * r;
+      } else {
+        y2_new += y_[m] * y_[m];
+        ry_new += r * y_[m];
+        den_new += r * r;
+      }
+    }
+    for (std::size_t r = 0; r < cand.rep_count; ++r) {
+      const std::int64_t rep = cand.reps[r];
+      Pair& pair = pairs[c * kMaxReps + r];
+      pair.valid = in_range(cand, rep);
+      if (!pair.valid) continue;
+      pair.base = cand.pattern_cost + rep_cost(rep);
+      const double rep_d = static_cast<double>(rep);
+      const double spatial_energy = sum_y2_ - 2 * rep_d * num + rep_d * rep_d * den;
+      const double s =
+          static_cast<double>(pair.base + mode_spatial_cost_) + estimate(spatial_energy);
+      const std::size_t item = (c * kMaxReps + r) * 2;
+      if (s < first_estimate) {
+        first_estimate = s;
+        first = item;
+      }
+      if (intra_) continue;
+      const double motion_d = static_cast<double>(rep - prev_rep_);
+      const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
+                                     y2_new - 2 * rep_d * ry_new + rep_d * rep_d * den_new;
+      const double t =
+          static_cast<double>(pair.base + mode_temporal_cost_) + estimate(temporal_energy);
+      if (t < first_estimate) {
+        first_estimate = t;
+        first = item + 1;
+      }
+    }
+  }
+  if (first == SIZE_MAX) return fallback(coded);
+
+  std::uint64_t best_cost = kPruned;
+  std::size_t best_item = SIZE_MAX;
+  RegionSyntax best_syntax;
+  std::int64_t* work = work_.data();
+  std::int64_t* best = best_.data();
+  auto price = [&](std::size_t item) {
+    const std::size_t c = item / (2 * kMaxReps);
+    const std::size_t r = (item / 2) % kMaxReps;
+    const Pair& pair = pairs[c * kMaxReps + r];
+    // A lower index wins a tie: it may cost as much as the best so far.
+    const std::uint64_t limit =
+        best_item == SIZE_MAX ? kPruned : best_cost + (item < best_item ? 1 : 0);
+    if (pair.base >= limit) return;
+    const Candidate& cand = cand_[c];
+    const std::int64_t rep = cand.reps[r];
+    int mode = wire::kResidualTemporal;
+    const std::uint64_t cost = item % 2 == 0
+                                   ? price_spatial(cand, rep, pair.base, limit, work, mode)
+                                   : price_temporal(cand, rep, pair.base, limit, work);
+    if (cost >= limit) return;
+    best_cost = cost;
+    best_item = item;
+    best_syntax = RegionSyntax{true, cand.pattern, rep, mode};
+    std::swap(work, best);
+  };
+  price(first);
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
+      if (!pairs[c * kMaxReps + r].valid) continue;
+      const std::size_t item = (c * kMaxReps + r) * 2;
+      if (item != first) price(item);
+      if (!intra_ && item + 1 != first) price(item + 1);
+    }
+  }
+  // A "none" may be one the rule of choose_in_order() passes over; only that order knows.
+  if (best_syntax.mode == wire::kResidualNone) return choose_in_order(coded);
+  for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];
+  return RegionDecision{best_syntax, best_cost};
+}
+
+RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>& coded) {
+  // Candidates in their fixed order, both residual modes priced together FAP by FAP and
+  // dropped once neither can beat the cheapest so far. The test for that counts an
+  // all-zero spatial residual at its spatial price, so the pair's "none" is passed over
+  // too: measured, that leaves 0.1-0.7% fewer bits on the real tracks than taking every
+  // cheaper "none" (it is the search's rule, kept; spec/bitstream.md, "Encoder decisions").
+  std::uint64_t best_cost = kPruned;
+  RegionSyntax best_syntax;
+  std::array<std::int64_t, kFapCount> spatial{};
+  std::array<std::int64_t, kFapCount> temporal{};
+  std::int64_t* best = best_.data();
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    const Candidate& cand = cand_[c];
+    for (std::size_t r = 0; r < cand.rep_count; ++r) {
+      const std::int64_t rep = cand.reps[r];
+      if (!in_range(cand, rep)) continue;
+      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      if (base >= best_cost) continue;
+      const std::uint64_t budget = best_cost - base;
+      const double rep_d = static_cast<double>(rep);
+      const double motion_d = static_cast<double>(rep - prev_rep_);
+      bool dropped = false;
+      bool all_zero = true;
+      std::uint64_t spatial_bits = 0;
+      std::uint64_t temporal_bits = intra_ ? budget : 0;
+      for (std::size_t m = 0; m < count_; ++m) {
+        if ((spatial_bits >= budget && temporal_bits >= budget) ||
+            (!all_zero && spatial_bits + spatial_floor_[m] >= budget &&
+             (intra_ || temporal_bits + temporal_floor_[m] >= budget))) {
+          dropped = true;
+          break;
+        }
+        const std::int64_t prediction = round_in_range(cand.ratio[m] * rep_d);
+        spatial[m] = target_[m] - prediction;
+        all_zero = all_zero && spatial[m] == 0;
+        if (spatial_bits < budget) spatial_bits += int_cost_q8(*spatial_model_[m], spatial[m]);
+        if (intra_) continue;
+        temporal[m] =
+            target_[m] -
+            (has_prev_[m] ? held_[m] + round_in_range(cand.ratio[m] * motion_d) : prediction);
+        if (temporal_bits < budget) temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
+      }
+      if (dropped) continue;
+      const std::uint64_t first_cost =
+          all_zero ? base + mode_none_cost_ : base + mode_spatial_cost_ + spatial_bits;
+      if (first_cost < best_cost) {
+        best_cost = first_cost;
+        best_syntax = RegionSyntax{true, cand.pattern, rep,
+                                   all_zero ? wire::kResidualNone : wire::kResidualSpatial};
+        std::copy_n(spatial.begin(), count_, best);
+      }
+      if (!intra_ && base + mode_temporal_cost_ + temporal_bits < best_cost) {
+        best_cost = base + mode_temporal_cost_ + temporal_bits;
+        best_syntax = RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal};
+        std::copy_n(temporal.begin(), count_, best);
+      }
+    }
+  }
+  if (best_cost == kPruned) return fallback(coded);
+  for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];
+  return RegionDecision{best_syntax, best_cost};
+}
+
+RegionDecision RegionSearch::choose_patterns_only() {
+  std::uint64_t best_cost = kPruned;
+  RegionSyntax best_syntax;
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    const Candidate& cand = cand_[c];
+    for (std::size_t r = 0; r < cand.rep_count; ++r) {
+      const std::int64_t rep = cand.reps[r];
+      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      if (base >= best_cost || !in_range(cand, rep)) continue;
+      const double rep_d = static_cast<double>(rep);
+      double distortion = 0;
+      for (std::size_t m = 0; m < count_; ++m) {
+        const double e = y_[m] - static_cast<double>(round_in_range(cand.ratio[m] * rep_d));
+        distortion += e * e * step_[m] * step_[m];
+      }
+      const std::uint64_t cost =
+          base + static_cast<std::uint64_t>(distortion * kPatternsOnlyLambdaQ8);
+      if (cost >= best_cost) continue;
+      best_cost = cost;
+      best_syntax = RegionSyntax{true, cand.pattern, rep, wire::kResidualNone};
+    }
+  }
+  return RegionDecision{best_syntax, best_cost};
+}
+
+RegionDecision RegionSearch::choose(const CodingState& state, std::size_t k, const SearchInput& in,
+                                    std::array<std::int64_t, kFapCount>& coded) {
+  gather(state, k, in);
+  make_candidates(k, in);
+  if (params_->patterns_only) {
+    RegionDecision d = choose_patterns_only();
+    if (d.cost_q8 == kPruned) return fallback(coded);
+    for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = 0;
+    return d;
+  }
+  return choose_bounded(coded);
+}
+
+RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::size_t k,
+                                               const SearchInput& in,
+                                               std::array<std::int64_t, kFapCount>& coded) {
+  gather(state, k, in);
+  make_candidates(k, in);
+  const bool patterns_only = params_->patterns_only;
+  std::uint64_t best_cost = kPruned;
+  RegionSyntax best_syntax;
+  std::array<std::int64_t, kFapCount> best{};
+  std::array<std::int64_t, kFapCount> spatial{};
+  std::array<std::int64_t, kFapCount> temporal{};
+  auto consider = [&](std::uint64_t cost, const RegionSyntax& syntax,
+                      const std::array<std::int64_t, kFapCount>& residual) {
+    if (cost >= best_cost) return;  // strictly cheaper: the first of equals stays
+    best_cost = cost;
+    best_syntax = syntax;
+    best = residual;
+  };
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    const Candidate& cand = cand_[c];
+    for (std::size_t r = 0; r < cand.rep_count; ++r) {
+      const std::int64_t rep = cand.reps[r];
+      const std::int64_t rep_motion = rep - prev_rep_;
+      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      bool ok = true;
+      double distortion = 0;
+      bool all_zero = true;
+      std::uint64_t spatial_bits = 0;
+      std::uint64_t temporal_bits = 0;
+      std::uint64_t spatial_lead = 0;  // bits of all FAPs but the last
+      std::uint64_t temporal_lead = 0;
+      for (std::size_t m = 0; m < count_ && ok; ++m) {
+        std::int64_t prediction = 0;
+        ok = round_level(cand.ratio[m] * static_cast<double>(rep), prediction);
+        if (!ok) break;
+        if (patterns_only) {
+          const double e = y_[m] - static_cast<double>(prediction);
+          distortion += e * e * step_[m] * step_[m];
+          continue;
+        }
+        spatial[m] = target_[m] - prediction;
+        all_zero = all_zero && spatial[m] == 0;
+        spatial_bits += int_cost_q8(*spatial_model_[m], spatial[m]);
+        if (m + 1 < count_) spatial_lead = spatial_bits;
+        if (intra_) continue;
+        std::int64_t temporal_prediction = prediction;
+        if (has_prev_[m]) {
+          std::int64_t motion = 0;
+          ok = round_level(cand.ratio[m] * static_cast<double>(rep_motion), motion);
+          temporal_prediction = held_[m] + motion;
+        }
+        temporal[m] = target_[m] - temporal_prediction;
+        temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
+        if (m + 1 < count_) temporal_lead = temporal_bits;
+      }
+      if (!ok) continue;
+      if (patterns_only) {
+        const std::array<std::int64_t, kFapCount> zeros{};
+        consider(base + static_cast<std::uint64_t>(distortion * kPatternsOnlyLambdaQ8),
+                 RegionSyntax{true, cand.pattern, rep, wire::kResidualNone}, zeros);
+        continue;
+      }
+      if (all_zero) {
+        // The rule of choose_in_order(): "none" is passed over when, before the last FAP,
+        // the spatial bits of the zeros and the temporal bits both reach the cheapest
+        // choice so far (in candidate order) less this pair's pattern and rep bits.
+        bool passed_over = false;
+        if (best_cost != kPruned && base < best_cost && count_ >= 2) {
+          const std::uint64_t budget = best_cost - base;
+          passed_over = spatial_lead >= budget && (intra_ || temporal_lead >= budget);
+        }
+        if (!passed_over)
+          consider(base + mode_none_cost_,
+                   RegionSyntax{true, cand.pattern, rep, wire::kResidualNone}, spatial);
+      } else {
+        consider(base + mode_spatial_cost_ + spatial_bits,
+                 RegionSyntax{true, cand.pattern, rep, wire::kResidualSpatial}, spatial);
+      }
+      if (!intra_) {
+        consider(base + mode_temporal_cost_ + temporal_bits,
+                 RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal}, temporal);
+      }
+    }
+  }
+  if (best_cost == kPruned) return fallback(coded);
+  for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];
+  return RegionDecision{best_syntax, best_cost};
+}
+
+}  // namespace fapx::codec

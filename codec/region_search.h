@@ -1,0 +1,116 @@
+// The encoder's decision for one region of one frame (spec/bitstream.md, "Encoder
+// decisions"): which pattern, rep_level and residual mode code the region's FAPs in the
+// fewest bits (bounded error), or in the fewest bits plus weighted error (patterns only).
+// The search runs once per region and frame, so it is the encoder's inner loop; its
+// decisions are held, by the tests, to those of an exhaustive pricing of the same
+// candidates.
+#pragma once
+
+#include <array>
+#include <bitset>
+#include <cstdint>
+#include <vector>
+
+#include "codec/frame_syntax.h"
+
+namespace fapx::codec {
+
+// What the search reads of the frame being coded (arrays indexed by FAP index).
+struct SearchInput {
+  const std::bitset<kFapCount>* mask = nullptr;
+  const std::array<double, kFapCount>* scaled = nullptr;        // value / step
+  const std::array<std::int64_t, kFapCount>* target = nullptr;  // round(value / step)
+};
+
+struct RegionDecision {
+  RegionSyntax syntax;
+  // The price the decision was taken on, in 1/256 bit: bits of pattern index, rep_level,
+  // residual mode and residuals (bounded error), plus lambda x distortion (patterns only).
+  // UINT64_MAX when no candidate could be coded and the fallback (rep 0, spatial) was taken.
+  std::uint64_t cost_q8 = 0;
+};
+
+class RegionSearch {
+ public:
+  // Precomputes, per pattern, what the pruning needs. params must outlive the search.
+  explicit RegionSearch(const CodingParams& params);
+
+  // Chooses the syntax of active region k and writes its residuals into coded[i] for the
+  // masked FAPs of the region (left untouched in patterns-only streams).
+  RegionDecision choose(const CodingState& state, std::size_t k, const SearchInput& in,
+                        std::array<std::int64_t, kFapCount>& coded);
+  // The same decision with every candidate priced in full, no pruning, no shortcuts: the
+  // reference that choose() must agree with exactly (tests; far slower).
+  RegionDecision choose_exhaustive(const CodingState& state, std::size_t k, const SearchInput& in,
+                                   std::array<std::int64_t, kFapCount>& coded);
+
+ private:
+  static constexpr std::size_t kMaxCandidates = 3;
+  static constexpr std::size_t kMaxReps = 7;
+
+  // A pattern worth pricing, with the rep levels to try for it (distinct, in try order).
+  struct Candidate {
+    int pattern = 0;
+    double projected_rep = 0;  // least-squares rep level, in the rep FAP's steps
+    std::array<std::int64_t, kMaxReps> reps{};
+    std::size_t rep_count = 0;
+    std::uint32_t pattern_cost = 0;
+    std::array<double, kFapCount> ratio{};  // per masked FAP, in gather order
+    double max_abs_ratio = 0;               // over the masked FAPs
+  };
+
+  // Gathers the masked FAPs of region k, then the patterns and rep levels worth pricing.
+  void gather(const CodingState& state, std::size_t k, const SearchInput& in);
+  void make_candidates(std::size_t k, const SearchInput& in);
+  bool in_range(const Candidate& cand, std::int64_t rep) const;
+  std::uint64_t rep_cost(std::int64_t rep) const;
+
+  // Residual pricing of one (candidate, rep) in one mode class; returns the total price,
+  // or kPruned when it cannot be below limit. residual receives the coded values.
+  std::uint64_t price_spatial(const Candidate& cand, std::int64_t rep, std::uint64_t base,
+                              std::uint64_t limit, std::int64_t* residual, int& mode) const;
+  std::uint64_t price_temporal(const Candidate& cand, std::int64_t rep, std::uint64_t base,
+                               std::uint64_t limit, std::int64_t* residual) const;
+  RegionDecision choose_bounded(std::array<std::int64_t, kFapCount>& coded);
+  RegionDecision choose_in_order(std::array<std::int64_t, kFapCount>& coded);
+  RegionDecision choose_patterns_only();
+  RegionDecision fallback(std::array<std::int64_t, kFapCount>& coded);
+
+  const CodingParams* params_;
+  std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
+
+  // Per region being chosen.
+  const RegionTable* region_ = nullptr;
+  const RegionModels* models_ = nullptr;
+  bool intra_ = false;
+  std::int64_t prev_rep_ = 0;
+  std::int64_t predicted_rep_ = 0;
+  int prev_pattern_ = -1;
+  std::uint32_t mode_none_cost_ = 0;
+  std::uint32_t mode_spatial_cost_ = 0;
+  std::uint32_t mode_temporal_cost_ = 0;
+  std::size_t count_ = 0;  // masked FAPs of the region
+  bool all_have_prev_ = false;
+  bool full_mask_ = false;
+  // Per masked FAP, in region order.
+  std::array<std::size_t, kFapCount> fap_j_{};  // index into region.faps
+  std::array<std::size_t, kFapCount> fap_i_{};  // FAP index
+  std::array<double, kFapCount> y_{};
+  std::array<double, kFapCount> step_{};
+  std::array<std::int64_t, kFapCount> target_{};
+  std::array<std::int64_t, kFapCount> held_{};  // previous level + velocity
+  std::array<bool, kFapCount> has_prev_{};
+  std::array<const IntModel*, kFapCount> spatial_model_{};
+  std::array<const IntModel*, kFapCount> temporal_model_{};
+  // [m]: a lower bound of the residual bits of masked FAPs m.. (nonzero flags), per mode.
+  std::array<std::uint64_t, kFapCount + 1> spatial_floor_{};
+  std::array<std::uint64_t, kFapCount + 1> temporal_floor_{};
+  double sum_y2_ = 0;
+  std::array<Candidate, kMaxCandidates> cand_{};
+  std::size_t cand_count_ = 0;
+  // Residual buffers: the one being priced and the cheapest so far.
+  std::array<std::int64_t, kFapCount> work_{};
+  std::array<std::int64_t, kFapCount> best_{};
+};
+
+}  // namespace fapx::codec
