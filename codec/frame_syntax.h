@@ -52,7 +52,7 @@ struct RegionTable {
 
 struct RegionModels {
   std::vector<BitModel> pattern_tree;  // [previous pattern + 1][tree node]
-  IntModel rep_intra;
+  std::vector<IntModel> rep_intra;     // [pattern]: priors from the pattern's rep range
   IntModel rep_delta;
   std::array<BitModel, 4> mode_coded{};     // [previous mode + 1]
   std::array<BitModel, 4> mode_temporal{};  // [previous mode + 1]
@@ -62,7 +62,7 @@ inline constexpr int kPlainContexts = 3;  // min(|previous delta|, 2)
 
 struct Models {
   BitModel frame_number_next;
-  IntModel frame_number_abs;
+  IntModel frame_number_intra;  // frame_number - the packet's first_frame
   IntModel frame_number_jump;
   BitModel mask_as_header;
   BitModel mask_same;
@@ -119,6 +119,9 @@ struct FrameSyntax {
 struct CodingState {
   bool have_prev = false;  // false on the first (intra) frame of a packet
   long prev_frame_number = 0;
+  // The packet's first_frame: the intra frame's frame_number is coded against it. Set by
+  // the caller after reset() (it comes from the packet framing, not from the models).
+  std::int64_t packet_first_frame = 0;
   std::bitset<kFapCount> prev_mask;
   std::array<std::int64_t, kFapCount> prev_level{};
   std::array<std::uint8_t, kFapCount> prev_delta_ctx{};
@@ -285,9 +288,9 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
 
   // frame_header(): frame number and mask.
   if (intra) {
-    std::int64_t number = frame.frame_number;
-    side.integer(m.frame_number_abs, number);
-    frame.frame_number = static_cast<long>(number);
+    std::int64_t offset = static_cast<std::int64_t>(frame.frame_number) - state.packet_first_frame;
+    side.integer(m.frame_number_intra, offset);
+    frame.frame_number = static_cast<long>(state.packet_first_frame + offset);
     int as_header = frame.mask == params.header_mask;
     side.bit(m.mask_as_header, as_header);
     if (as_header) {
@@ -362,7 +365,7 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
     code_pattern_index(side, rm, region, state.prev_pattern[k] + 1, rs.pattern);
     account(SyntaxElement::kPatternIndex, k, mark);
     if (intra) {
-      side.integer(rm.rep_intra, rs.rep);
+      side.integer(rm.rep_intra[static_cast<std::size_t>(rs.pattern)], rs.rep);
     } else {
       const std::int64_t predicted = rep_prediction(state, k);
       std::int64_t delta = rs.rep - predicted;

@@ -195,8 +195,8 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   return true;
 }
 
-std::uint64_t RegionSearch::rep_cost(std::int64_t rep) const {
-  return intra_ ? int_cost_q8(models_->rep_intra, rep)
+std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) const {
+  return intra_ ? int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep)
                 : int_cost_q8(models_->rep_delta, rep - predicted_rep_);
 }
 
@@ -299,7 +299,7 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
       Pair& pair = pairs[c * kMaxReps + r];
       pair.valid = in_range(cand, rep);
       if (!pair.valid) continue;
-      pair.base = cand.pattern_cost + rep_cost(rep);
+      pair.base = cand.pattern_cost + rep_cost(cand, rep);
       const double rep_d = static_cast<double>(rep);
       const double spatial_energy = sum_y2_ - 2 * rep_d * num + rep_d * rep_d * den;
       const double s =
@@ -379,7 +379,7 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
       if (!in_range(cand, rep)) continue;
-      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      const std::uint64_t base = cand.pattern_cost + rep_cost(cand, rep);
       if (base >= best_cost) continue;
       const std::uint64_t budget = best_cost - base;
       const double rep_d = static_cast<double>(rep);
@@ -433,7 +433,7 @@ RegionDecision RegionSearch::choose_patterns_only() {
     const Candidate& cand = cand_[c];
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
-      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      const std::uint64_t base = cand.pattern_cost + rep_cost(cand, rep);
       if (base >= best_cost || !in_range(cand, rep)) continue;
       const double rep_d = static_cast<double>(rep);
       double distortion = 0;
@@ -487,7 +487,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
       const std::int64_t rep_motion = rep - prev_rep_;
-      const std::uint64_t base = cand.pattern_cost + rep_cost(rep);
+      const std::uint64_t base = cand.pattern_cost + rep_cost(cand, rep);
       bool ok = true;
       double distortion = 0;
       bool all_zero = true;

@@ -63,7 +63,7 @@ class RegionSearch {
   void gather(const CodingState& state, std::size_t k, const SearchInput& in);
   void make_candidates(std::size_t k, const SearchInput& in);
   bool in_range(const Candidate& cand, std::int64_t rep) const;
-  std::uint64_t rep_cost(std::int64_t rep) const;
+  std::uint64_t rep_cost(const Candidate& cand, std::int64_t rep) const;
 
   // Residual pricing of one (candidate, rep) in one mode class; returns the total price,
   // or kPruned when it cannot be below limit. residual receives the coded values.
