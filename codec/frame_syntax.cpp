@@ -65,8 +65,8 @@ BitModel model_from_weights(double zero, double one) {
 
 // Priors of an intra rep_level for a pattern whose training reps spanned [lo, hi] levels:
 // half the mass on 0 (neutral frames), the rest uniform over the range (measured: a quarter
-// or a tenth on 0 cost more bits on the real tracks). The sign
-// and the magnitude class of most patterns are then nearly known (spec 6.1).
+// or a tenth on 0 cost more bits on the real tracks). The sign and the magnitude class of
+// most patterns are then nearly known (spec 6.1).
 IntModel int_model_for_range(std::int64_t lo, std::int64_t hi) {
   const double n = static_cast<double>(hi - lo + 1);
   const double uniform = 0.5 / n;
@@ -213,11 +213,13 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
     for (std::size_t p = 0; p < n; ++p) {
       const MotionPattern& pattern = in.patterns[p];
       const double rep_step = params.step[fap_index(region.patterns[p].rep_fap)];
-      const double lo =
-          std::clamp(std::min(pattern.rep_min, pattern.rep_max) / rep_step, -1e12, 1e12);
-      const double hi =
-          std::clamp(std::max(pattern.rep_min, pattern.rep_max) / rep_step, -1e12, 1e12);
-      models.rep_intra.push_back(int_model_for_range(std::llround(lo), std::llround(hi)));
+      auto to_level = [rep_step](double fapu) -> std::int64_t {
+        const double level = fapu / rep_step;
+        return std::isfinite(level) ? std::llround(std::clamp(level, -1e12, 1e12)) : 0;
+      };
+      const std::int64_t a = to_level(pattern.rep_min);
+      const std::int64_t b = to_level(pattern.rep_max);
+      models.rep_intra.push_back(int_model_for_range(std::min(a, b), std::max(a, b)));
     }
     models.pattern_tree.assign((n + 1) << region.tree_bits, BitModel{});
     std::vector<std::uint64_t> counts(n);
