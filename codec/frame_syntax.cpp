@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "codec/model_priors.h"
 #include "core/error.h"
 
 namespace fapx::codec {
@@ -41,6 +42,86 @@ void set_tree_priors(std::vector<BitModel>& tree, std::size_t row, int bits,
   }
 }
 
+// How many integers of [a, b] lie in [lo, hi].
+double overlap(std::int64_t a, std::int64_t b, std::int64_t lo, std::int64_t hi) {
+  const std::int64_t from = std::max(a, lo);
+  const std::int64_t to = std::min(b, hi);
+  return to >= from ? static_cast<double>(to - from + 1) : 0.0;
+}
+
+// A model whose first use is priced by probabilities (the weight of 0 and of 1), with a
+// pseudo-count of kRangePriorEvidence: certain-looking priors stay correctable.
+inline constexpr double kRangePriorEvidence = 8.0;
+BitModel model_from_weights(double zero, double one) {
+  BitModel model;
+  const double total = zero + one;
+  const double p =
+      total > 0 ? (zero * kRangePriorEvidence + 0.5) / (total * kRangePriorEvidence + 1.0) : 0.5;
+  model.p0 =
+      static_cast<std::uint16_t>(std::lround(std::clamp(p * kProbOne, 64.0, kProbOne - 64.0)));
+  model.count = 4;
+  return model;
+}
+
+// Priors of an intra rep_level for a pattern whose training reps spanned [lo, hi] levels:
+// half the mass on 0 (neutral frames), the rest uniform over the range (measured: a quarter
+// or a tenth on 0 cost more bits on the real tracks). The sign and the magnitude class of
+// most patterns are then nearly known (spec 6.1).
+IntModel int_model_for_range(std::int64_t lo, std::int64_t hi) {
+  const double n = static_cast<double>(hi - lo + 1);
+  const double uniform = 0.5 / n;
+  const double zero = 0.5 + (lo <= 0 && hi >= 0 ? uniform : 0.0);
+  const double negative = uniform * overlap(lo, hi, INT64_MIN / 2, -1);
+  const double positive = uniform * overlap(lo, hi, 1, INT64_MAX / 2);
+  // Mass of the magnitudes in [a, b], both signs.
+  auto magnitude = [&](std::int64_t a, std::int64_t b) {
+    return uniform * (overlap(a, b, std::max<std::int64_t>(lo, 1), hi) +
+                      overlap(a, b, std::max<std::int64_t>(-hi, 1), -lo));
+  };
+  IntModel model;
+  model.nonzero = model_from_weights(zero, negative + positive);
+  model.negative = model_from_weights(positive, negative);
+  for (int k = 0; k < kClassContexts; ++k) {
+    const std::int64_t first = std::int64_t{1} << k;
+    const double here = magnitude(first, 2 * first - 1);
+    const double above = magnitude(2 * first, std::int64_t{1} << (wire::kMaxIntClass + 1));
+    model.more[static_cast<std::size_t>(k)] = model_from_weights(here, above);
+    if (k > 0) {
+      const std::int64_t half = first + first / 2;
+      model.mantissa_top[static_cast<std::size_t>(k)] =
+          model_from_weights(magnitude(first, half - 1), magnitude(half, 2 * first - 1));
+    }
+  }
+  return model;
+}
+
+// The integer models of residuals, plain FAPs and rep deltas start from kIntPriorP0 (trained,
+// codec/model_priors.h), as young models (count kIntPriorCount): they settle on the
+// track's own statistics fast (measured: counts 1 and 2 beat 3, 4, 6 on the real tracks).
+inline constexpr std::uint8_t kIntPriorCount = 1;
+// The binary models of kBitPriorP0 (residual modes, mask and frame-number flags): count 3
+// (measured: 1, 3, 6 within 0.1 bits/frame of each other).
+inline constexpr std::uint8_t kBitPriorCount = 3;
+void set_bit_prior(BitModel& model, int family) {
+  model.p0 = kBitPriorP0[static_cast<std::size_t>(family)];
+  model.count = kBitPriorCount;
+}
+IntModel trained_prior(int family) {
+  IntModel model;
+  const auto& p0 = kIntPriorP0[static_cast<std::size_t>(family)];
+  auto set = [&](BitModel& m, std::size_t node) {
+    m.p0 = p0[node];
+    m.count = kIntPriorCount;
+  };
+  set(model.nonzero, 0);
+  set(model.negative, 1);
+  for (std::size_t k = 0; k < kClassContexts; ++k) {
+    set(model.more[k], 2 + k);
+    set(model.mantissa_top[k], 18 + k);
+  }
+  return model;
+}
+
 }  // namespace
 
 CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fap_quant,
@@ -53,6 +134,18 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
   for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
     params.step[fap_index(fap)] = quant_step(fap, quant_mode, fap_quant, max_error);
   params.region_of.fill(-1);
+  for (auto& slot : params.initial.residual)
+    for (std::size_t mode = 0; mode < 2; ++mode)
+      for (std::size_t c = 0; c < kPlainContexts; ++c)
+        slot[mode][c] = trained_prior(kPriorResidual + static_cast<int>(mode * kPlainContexts + c));
+  set_bit_prior(params.initial.mask_as_header, kBitPriorMaskAsHeader);
+  set_bit_prior(params.initial.mask_same, kBitPriorMaskSame);
+  set_bit_prior(params.initial.frame_number_next, kBitPriorFrameNumberNext);
+  for (std::size_t i = 0; i < kFapCount; ++i) {
+    params.initial.plain_intra[i] = trained_prior(kPriorPlainIntra);
+    for (std::size_t c = 0; c < kPlainContexts; ++c)
+      params.initial.plain_delta[i][c] = trained_prior(kPriorPlainDelta + static_cast<int>(c));
+  }
 
   if (codebook.regions.size() > wire::kMaxRegions)
     throw Error(source + ": codebook has " + std::to_string(codebook.regions.size()) +
@@ -111,6 +204,23 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
     // p + 1 from transitions[p] when the codebook has them.
     RegionModels& models = params.initial.region[k];
     const std::size_t n = in.patterns.size();
+    for (std::size_t i = 0; i < 4; ++i) {
+      set_bit_prior(models.mode_coded[i], kBitPriorModeCoded + static_cast<int>(i));
+      set_bit_prior(models.mode_temporal[i], kBitPriorModeTemporal + static_cast<int>(i));
+    }
+    models.rep_delta = trained_prior(patterns_only ? kPriorRepDeltaPatternsOnly : kPriorRepDelta);
+    // Intra rep_level priors from each pattern's range of representative values.
+    for (std::size_t p = 0; p < n; ++p) {
+      const MotionPattern& pattern = in.patterns[p];
+      const double rep_step = params.step[fap_index(region.patterns[p].rep_fap)];
+      auto to_level = [rep_step](double fapu) -> std::int64_t {
+        const double level = fapu / rep_step;
+        return std::isfinite(level) ? std::llround(std::clamp(level, -1e12, 1e12)) : 0;
+      };
+      const std::int64_t a = to_level(pattern.rep_min);
+      const std::int64_t b = to_level(pattern.rep_max);
+      models.rep_intra.push_back(int_model_for_range(std::min(a, b), std::max(a, b)));
+    }
     models.pattern_tree.assign((n + 1) << region.tree_bits, BitModel{});
     std::vector<std::uint64_t> counts(n);
     for (std::size_t p = 0; p < n; ++p) counts[p] = in.patterns[p].count;
@@ -150,56 +260,75 @@ void CodingState::reset(const CodingParams& params) {
   models = params.initial;
 }
 
+namespace {
+
+// |level| <= kMaxLevel, as one unsigned comparison (no branch).
+inline bool level_out_of_range(std::int64_t value) {
+  return static_cast<std::uint64_t>(value + wire::kMaxLevel) >
+         static_cast<std::uint64_t>(2 * wire::kMaxLevel);
+}
+
+inline std::uint64_t magnitude_of(std::int64_t value) {
+  return static_cast<std::uint64_t>(value < 0 ? -value : value);
+}
+
+// Decayed sum of absolute prediction errors (a window of about 4 frames).
+inline void track_error(std::uint64_t& sum, std::int64_t error) {
+  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude_of(error), 1u << 20);
+}
+
+}  // namespace
+
+// Damage is collected in a flag and checked once per region: the checks never fire on a
+// good stream, and the per-FAP work stays free of early exits.
 bool reconstruct_levels(const CodingParams& params, const CodingState& state,
                         const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
                         std::array<std::int64_t, kFapCount>& motion) {
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionSyntax& rs = frame.region[k];
     if (!rs.active) continue;
-    if (rs.rep > wire::kMaxLevel || rs.rep < -wire::kMaxLevel) return false;
+    if (level_out_of_range(rs.rep)) return false;
     const RegionTable& region = params.regions[k];
     const PatternTable& pattern = region.patterns[static_cast<std::size_t>(rs.pattern)];
+    const double* ratio = pattern.ratio.data();
+    const int* faps = region.faps.data();
+    const std::size_t count = region.faps.size();
     const bool temporal = rs.mode == wire::kResidualTemporal;
-    const std::int64_t rep_motion = rs.rep - state.prev_rep[k];
-    for (std::size_t j = 0; j < region.faps.size(); ++j) {
-      const std::size_t i = fap_index(region.faps[j]);
-      if (!frame.mask.test(i)) continue;
-      if (!round_level(pattern.ratio[j] * static_cast<double>(rep_motion), motion[i])) return false;
-      std::int64_t prediction;
-      if (temporal && state.prev_mask.test(i)) {
-        prediction = state.prev_level[i] + motion[i] + velocity(state, i);
-      } else if (!round_level(pattern.ratio[j] * static_cast<double>(rs.rep), prediction)) {
-        return false;
-      }
-      const std::int64_t value =
-          rs.mode == wire::kResidualNone ? prediction : prediction + frame.coded[i];
-      if (value > wire::kMaxLevel || value < -wire::kMaxLevel) return false;
+    const bool residual = rs.mode != wire::kResidualNone;
+    const double rep = static_cast<double>(rs.rep);
+    const double rep_motion = static_cast<double>(rs.rep - state.prev_rep[k]);
+    bool bad = false;
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t i = fap_index(faps[j]);
+      if (!frame.mask[i]) continue;
+      std::int64_t moved = 0;
+      std::int64_t spatial = 0;
+      bad |= !round_level(ratio[j] * rep_motion, moved);
+      const bool from_previous = temporal && state.prev_mask[i];
+      // The spatial prediction is only checked where it is used.
+      bad |= !round_level(ratio[j] * rep, spatial) && !from_previous;
+      const std::int64_t prediction =
+          from_previous ? state.prev_level[i] + moved + velocity(state, i) : spatial;
+      const std::int64_t value = prediction + (residual ? frame.coded[i] : 0);
+      bad |= level_out_of_range(value);
+      motion[i] = moved;
       level[i] = value;
     }
+    if (bad) return false;
   }
   const bool intra = !state.have_prev;
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    const std::size_t i = fap_index(fap);
-    if (params.region_of[i] >= 0 || !frame.mask.test(i)) continue;
+  bool bad = false;
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    if (params.region_of[i] >= 0 || !frame.mask[i]) continue;
     motion[i] = 0;
-    const std::int64_t value = !intra && state.prev_mask.test(i)
-                                   ? state.prev_level[i] + velocity(state, i) + frame.coded[i]
-                                   : frame.coded[i];
-    if (value > wire::kMaxLevel || value < -wire::kMaxLevel) return false;
+    const bool from_previous = !intra && state.prev_mask[i];
+    const std::int64_t value =
+        (from_previous ? state.prev_level[i] + velocity(state, i) : 0) + frame.coded[i];
+    bad |= level_out_of_range(value);
     level[i] = value;
   }
-  return true;
+  return !bad;
 }
-
-namespace {
-
-// Decayed sum of absolute prediction errors (a window of about 4 frames).
-void track_error(std::uint64_t& sum, std::int64_t error) {
-  const std::uint64_t magnitude = static_cast<std::uint64_t>(error < 0 ? -error : error);
-  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20);
-}
-
-}  // namespace
 
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
@@ -220,40 +349,34 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
     state.prev_rep[k] = rs.rep;
     state.prev_mode[k] = rs.mode;
   }
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    const std::size_t i = fap_index(fap);
-    if (!frame.mask.test(i)) {
-      state.have_change.reset(i);
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    if (!frame.mask[i]) {
+      state.have_change[i] = false;
       continue;
     }
-    const bool region_fap = params.region_of[i] >= 0;
-    const bool coded = region_fap
-                           ? frame.region[static_cast<std::size_t>(params.region_of[i])].mode !=
-                                 wire::kResidualNone
-                           : true;
-    std::int64_t magnitude = 0;
-    if (!region_fap && (intra || !state.prev_mask.test(i))) {
-      magnitude = 1;
-    } else if (coded) {
-      magnitude = std::min<std::int64_t>(frame.coded[i] < 0 ? -frame.coded[i] : frame.coded[i],
-                                         kPlainContexts - 1);
-    }
-    state.prev_delta_ctx[i] = static_cast<std::uint8_t>(magnitude);
-    if (!intra && state.prev_mask.test(i)) {
+    const int region = params.region_of[i];
+    const bool region_fap = region >= 0;
+    const bool from_previous = !intra && state.prev_mask[i];
+    // Context c (spec 6.3): |coded| capped at 2; 1 after an intra plain FAP, 0 after a
+    // region without residual.
+    const bool coded =
+        !region_fap || frame.region[static_cast<std::size_t>(region)].mode != wire::kResidualNone;
+    const std::uint64_t capped =
+        std::min<std::uint64_t>(magnitude_of(frame.coded[i]), kPlainContexts - 1);
+    const std::uint64_t context = !region_fap && !from_previous ? 1 : coded ? capped : 0;
+    state.prev_delta_ctx[i] = static_cast<std::uint8_t>(context);
+    if (from_previous) {
       const std::int64_t change = level[i] - state.prev_level[i] - motion[i];
       track_error(state.err_hold[i], change);
-      if (state.have_change.test(i))
-        track_error(state.err_velocity[i], change - state.last_change[i]);
+      if (state.have_change[i]) track_error(state.err_velocity[i], change - state.last_change[i]);
       state.last_change[i] = change;
-      state.have_change.set(i);
-    } else {
-      state.have_change.reset(i);
     }
+    state.have_change[i] = from_previous;
     state.prev_level[i] = level[i];
   }
   state.prev_mask = frame.mask;
-  if (frame.mask.test(0)) state.prev_viseme = frame.viseme;
-  if (frame.mask.test(1)) state.prev_expression = frame.expression;
+  if (frame.mask[0]) state.prev_viseme = frame.viseme;
+  if (frame.mask[1]) state.prev_expression = frame.expression;
   state.prev_frame_number = frame.frame_number;
   state.have_prev = true;
 }

@@ -52,7 +52,7 @@ struct RegionTable {
 
 struct RegionModels {
   std::vector<BitModel> pattern_tree;  // [previous pattern + 1][tree node]
-  IntModel rep_intra;
+  std::vector<IntModel> rep_intra;     // [pattern]: priors from the pattern's rep range
   IntModel rep_delta;
   std::array<BitModel, 4> mode_coded{};     // [previous mode + 1]
   std::array<BitModel, 4> mode_temporal{};  // [previous mode + 1]
@@ -62,7 +62,7 @@ inline constexpr int kPlainContexts = 3;  // min(|previous delta|, 2)
 
 struct Models {
   BitModel frame_number_next;
-  IntModel frame_number_abs;
+  IntModel frame_number_intra;  // frame_number - the packet's first_frame
   IntModel frame_number_jump;
   BitModel mask_as_header;
   BitModel mask_same;
@@ -119,6 +119,9 @@ struct FrameSyntax {
 struct CodingState {
   bool have_prev = false;  // false on the first (intra) frame of a packet
   long prev_frame_number = 0;
+  // The packet's first_frame: the intra frame's frame_number is coded against it. Set by
+  // the caller after reset() (it comes from the packet framing, not from the models).
+  std::int64_t packet_first_frame = 0;
   std::bitset<kFapCount> prev_mask;
   std::array<std::int64_t, kFapCount> prev_level{};
   std::array<std::uint8_t, kFapCount> prev_delta_ctx{};
@@ -145,15 +148,17 @@ struct CodingState {
 };
 
 // The velocity term of the temporal predictions of FAP index i and of region k's rep_level.
+// (& rather than &&, and a select: the comparison depends on the data, a branch on it
+// would be mispredicted often.)
 inline std::int64_t velocity(const CodingState& state, std::size_t i) {
-  return state.have_change.test(i) && state.err_velocity[i] < state.err_hold[i]
-             ? state.last_change[i]
-             : 0;
+  const int use = static_cast<int>(state.have_change[i]) &
+                  static_cast<int>(state.err_velocity[i] < state.err_hold[i]);
+  return use ? state.last_change[i] : 0;
 }
 inline std::int64_t rep_velocity(const CodingState& state, std::size_t k) {
-  return state.rep_have_change[k] && state.rep_err_velocity[k] < state.rep_err_hold[k]
-             ? state.rep_last_change[k]
-             : 0;
+  const int use = static_cast<int>(state.rep_have_change[k] != 0) &
+                  static_cast<int>(state.rep_err_velocity[k] < state.rep_err_hold[k]);
+  return use ? state.rep_last_change[k] : 0;
 }
 // rep_level predicted for an inter frame.
 inline std::int64_t rep_prediction(const CodingState& state, std::size_t k) {
@@ -172,9 +177,13 @@ inline bool region_active(const RegionTable& region, const std::bitset<kFapCount
 
 // round(x) as a level, false when x is beyond what a level may be.
 inline bool round_level(double x, std::int64_t& out) {
-  if (!(std::fabs(x) < static_cast<double>(wire::kMaxLevel))) return false;
-  // Half away from zero, written out so that it is cheap and the same everywhere.
-  out = x >= 0 ? static_cast<std::int64_t>(x + 0.5) : -static_cast<std::int64_t>(0.5 - x);
+  // Half away from zero: trunc(|x| + 0.5) with the sign of x. |x| + 0.5 is the same
+  // binary64 sum as 0.5 - x for negative x, so this is the spec's formula, without a
+  // branch on the sign (which the data makes unpredictable).
+  const double magnitude = std::fabs(x);
+  if (!(magnitude < static_cast<double>(wire::kMaxLevel))) return false;
+  const auto rounded = static_cast<std::int64_t>(magnitude + 0.5);
+  out = x < 0 ? -rounded : rounded;
   return true;
 }
 
@@ -280,9 +289,9 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
 
   // frame_header(): frame number and mask.
   if (intra) {
-    std::int64_t number = frame.frame_number;
-    side.integer(m.frame_number_abs, number);
-    frame.frame_number = static_cast<long>(number);
+    std::int64_t offset = static_cast<std::int64_t>(frame.frame_number) - state.packet_first_frame;
+    side.integer(m.frame_number_intra, offset);
+    frame.frame_number = static_cast<long>(state.packet_first_frame + offset);
     int as_header = frame.mask == params.header_mask;
     side.bit(m.mask_as_header, as_header);
     if (as_header) {
@@ -357,7 +366,7 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
     code_pattern_index(side, rm, region, state.prev_pattern[k] + 1, rs.pattern);
     account(SyntaxElement::kPatternIndex, k, mark);
     if (intra) {
-      side.integer(rm.rep_intra, rs.rep);
+      side.integer(rm.rep_intra[static_cast<std::size_t>(rs.pattern)], rs.rep);
     } else {
       const std::int64_t predicted = rep_prediction(state, k);
       std::int64_t delta = rs.rep - predicted;

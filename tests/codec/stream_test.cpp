@@ -104,10 +104,12 @@ TEST(Stream, PatternsOnlyKeepsEveryFapAndIsSmaller) {
       }
     }
   }
-  // The pattern model follows the generated motion: a small error, not zero.
+  // The pattern model follows the generated motion: a small error, not zero (the motion
+  // spans +-300 FAPU; 15.2 FAPU in 2.0, where intra rep_level priors make the rate/distortion
+  // choice of the first frame of each packet a little lossier than in 1.0's 15.0).
   const double mean = region_error / static_cast<double>(region_values);
   EXPECT_GT(mean, 0.0);
-  EXPECT_LT(mean, 15.0);
+  EXPECT_LT(mean, 16.0);
 }
 
 TEST(Stream, EncoderIsDeterministic) {
@@ -214,7 +216,8 @@ std::vector<std::size_t> packet_offsets(const std::vector<std::uint8_t>& bytes) 
   std::size_t pos = header.size;
   while (pos < bytes.size()) {
     offsets.push_back(pos);
-    auto packet = codec::parse_packet(std::span<const std::uint8_t>(bytes).subspan(pos));
+    auto packet = codec::parse_packet(std::span<const std::uint8_t>(bytes).subspan(pos),
+                                      header.header.intra_period);
     EXPECT_EQ(packet.status, codec::ParseStatus::kOk);
     pos += packet.packet.size;
   }
@@ -428,14 +431,14 @@ TEST(Stream, NewerVersionIsRefusedOlderMinorFieldsSkipped) {
   auto header = codec::parse_stream_header(bytes);
   ASSERT_EQ(header.status, codec::ParseStatus::kOk);
   codec::StreamHeader h = header.header;
-  h.version_major = 2;
+  h.version_major = 3;
   auto newer = codec::write_stream_header(h);
   newer.insert(newer.end(), bytes.begin() + static_cast<long>(header.size), bytes.end());
   try {
-    decode_stream(newer, "v2.fapx", &codebook);
-    ADD_FAILURE() << "version 2 accepted";
+    decode_stream(newer, "v3.fapx", &codebook);
+    ADD_FAILURE() << "version 3 accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("version 2.0 not supported"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("version 3.0 not supported"), std::string::npos)
         << e.what();
   }
 }
