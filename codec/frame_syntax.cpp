@@ -326,14 +326,19 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
     state.prev_rep[k] = rs.rep;
     state.prev_mode[k] = rs.mode;
   }
+  // A FAP has a change to carry when it is masked in this frame and in the previous one:
+  // set for the whole mask at once (not one read-modify-write of a bitset word per FAP).
+  const std::bitset<kFapCount> had_change = state.have_change;
+  std::bitset<kFapCount> in_both;
+  if (!intra) in_both = frame.mask & state.prev_mask;
+  in_both.reset(0);
+  in_both.reset(1);
+  state.have_change = in_both;
   for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
-    if (!frame.mask[i]) {
-      state.have_change[i] = false;
-      continue;
-    }
+    if (!frame.mask[i]) continue;
     const int region = params.region_of[i];
     const bool region_fap = region >= 0;
-    const bool from_previous = !intra && state.prev_mask[i];
+    const bool from_previous = in_both[i];
     // Context c (spec 6.3): |coded| capped at 2; 1 after an intra plain FAP, 0 after a
     // region without residual.
     const bool coded =
@@ -345,10 +350,11 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
     if (from_previous) {
       const std::int64_t change = level[i] - state.prev_level[i] - motion[i];
       track_error(state.err_hold[i], change);
-      if (state.have_change[i]) track_error(state.err_velocity[i], change - state.last_change[i]);
+      std::uint64_t velocity_error = state.err_velocity[i];
+      track_error(velocity_error, change - state.last_change[i]);
+      if (had_change[i]) state.err_velocity[i] = velocity_error;
       state.last_change[i] = change;
     }
-    state.have_change[i] = from_previous;
     state.prev_level[i] = level[i];
   }
   state.prev_mask = frame.mask;
