@@ -175,7 +175,7 @@ struct StreamDecoder::Impl {
       FapFrame& frame = out_frames[f];
       frame.mask = syntax.mask;
       for (std::size_t i = kFirstLowLevelFap - 1; i < kFapCount; ++i)
-        frame.value[i] = syntax.mask.test(i) ? static_cast<double>(level[i]) * params.step[i] : 0.0;
+        frame.value[i] = syntax.mask[i] ? static_cast<double>(level[i]) * params.step[i] : 0.0;
       frame.viseme = syntax.mask.test(0) ? syntax.viseme : Viseme{};
       frame.expression = syntax.mask.test(1) ? syntax.expression : Expression{};
       out_numbers[f] = syntax.frame_number;
