@@ -276,7 +276,8 @@ struct StreamDecoder::Impl {
 
   void try_packet() {
     const std::uint64_t at_offset = offset();
-    auto parsed = codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
+    auto parsed =
+        codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
     if (parsed.status == codec::ParseStatus::kNeedMore) {
       if (!finishing) throw NeedMore{};
       note_damage(at_offset, "packet truncated at the end of the stream");
