@@ -175,7 +175,7 @@ struct StreamDecoder::Impl {
       FapFrame& frame = out_frames[f];
       frame.mask = syntax.mask;
       for (std::size_t i = kFirstLowLevelFap - 1; i < kFapCount; ++i)
-        frame.value[i] = syntax.mask.test(i) ? static_cast<double>(level[i]) * params.step[i] : 0.0;
+        frame.value[i] = syntax.mask[i] ? static_cast<double>(level[i]) * params.step[i] : 0.0;
       frame.viseme = syntax.mask.test(0) ? syntax.viseme : Viseme{};
       frame.expression = syntax.mask.test(1) ? syntax.expression : Expression{};
       out_numbers[f] = syntax.frame_number;
@@ -276,7 +276,8 @@ struct StreamDecoder::Impl {
 
   void try_packet() {
     const std::uint64_t at_offset = offset();
-    auto parsed = codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
+    auto parsed =
+        codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
     if (parsed.status == codec::ParseStatus::kNeedMore) {
       if (!finishing) throw NeedMore{};
       note_damage(at_offset, "packet truncated at the end of the stream");
