@@ -5,3 +5,4 @@ target_compile_definitions(codec_rates PRIVATE FAPX_SOURCE_DIR="${PROJECT_SOURCE
 
 add_executable(codec_speed codec_speed.cpp)
 target_link_libraries(codec_speed PRIVATE fapx_codec)
+target_compile_definitions(codec_speed PRIVATE FAPX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

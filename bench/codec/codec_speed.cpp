@@ -4,6 +4,7 @@
 // >= 1,000,000 frames/s, encode >= 100,000 frames/s. Decoding is timed REPEATS times
 // (default 3) and the fastest run is reported: on a shared machine the others' load slows
 // a run down (caches, the sibling hyperthread), never speeds it up.
+// Two more rows, for comparison only: the real Xface tracks (48 FAPs) back to back.
 // codec_speed --coder: the integer coder alone (spec/bitstream.md 5.3), nanoseconds per
 // decoded integer on two generated sources, over one range decoder and over two and four
 // independent ones interleaved (what a format with several coders per packet would gain).
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <string_view>
@@ -22,6 +24,7 @@
 #include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "codec/int_coder.h"
+#include "core/fap_file.h"
 #include "core/fap_table.h"
 #include "patterns/codebook.h"
 
@@ -219,6 +222,28 @@ void coder_bench() {
 
 }  // namespace
 
+// Real facial motion for comparison: the Xface tracks of ../shared/data (48 of the 68
+// FAPs), one after another until frames are reached. Empty when the data is absent.
+std::vector<fapx::FapFrame> make_real_track(long frames) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(FAPX_SOURCE_DIR) / ".." / "shared" / "data" / "fap" / "xface";
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".fap") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<fapx::FapFrame> pieces;
+  for (const auto& file : files) {
+    const fapx::Track track = fapx::read_fap_file(file).track;
+    pieces.insert(pieces.end(), track.frames.begin(), track.frames.end());
+  }
+  std::vector<fapx::FapFrame> out;
+  while (!pieces.empty() && static_cast<long>(out.size()) < frames)
+    out.insert(out.end(), pieces.begin(), pieces.end());
+  if (static_cast<long>(out.size()) > frames) out.resize(static_cast<std::size_t>(frames));
+  return out;
+}
+
 int main(int argc, char** argv) {
   if (argc > 1 && std::string_view(argv[1]) == "--coder") {
     coder_bench();
@@ -233,5 +258,13 @@ int main(int argc, char** argv) {
   const auto noisy = make_noisy_track(frames);
   run("noisy", noisy, false, repeats);
   run("noisy", noisy, true, repeats);
+  // Not the target's track (48 FAPs, not 68): how the speed depends on the content.
+  const auto real = make_real_track(frames);
+  if (real.empty()) {
+    std::printf("xface     (../shared/data/fap/xface not found: real-motion rows skipped)\n");
+  } else {
+    run("xface", real, false, repeats);
+    run("xface", real, true, repeats);
+  }
   return 0;
 }
