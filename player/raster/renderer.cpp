@@ -53,9 +53,18 @@ struct Setup {
   std::array<float, kMaxAttributes> attr0, attr_d1, attr_d2;  // attr = a0 + b1 d1 + b2 d2
   bool back_facing;
   bool fits_32_bits;  // every edge value inside the box fits in an int32 (the SSE2 path)
-  // Gouraud without texture: the lit colour (specular included) as affine planes per channel.
-  std::array<std::array<float, 3>, 3> color_plane;
 };
+
+// Gouraud without texture: the lit colour (specular included) of a triangle as one affine
+// plane per channel, c + dx x + dy y over pixel coordinates, lanes r, g, b, 0. Kept apart
+// from Setup so that the resolve, which shades, reads one cache line per triangle.
+struct ColorPlanes {
+  alignas(16) std::array<float, 4> c, dx, dy;
+  bool affine;  // false: shaded with perspective-correct barycentrics from the Setup
+};
+
+// The triangle (setup index) seen at a sample; none: the background.
+constexpr std::uint32_t kNoTriangle = 0xffffffffu;
 
 // Round to nearest (inside the guard band, so in range).
 inline std::int64_t round_to_int64(float v) {
@@ -209,10 +218,12 @@ struct Renderer::Impl {
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes;
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes_back;
   std::vector<Setup> setups;
+  std::vector<ColorPlanes> color_planes;  // one per setup
   std::vector<std::vector<std::uint32_t>> bins;
-  // One tile's samples.
+  // One tile's samples: depth and the triangle that won the depth test (shaded in the
+  // resolve, so a hidden triangle costs no shading).
   alignas(16) std::array<float, kTile * kTile * kMaxSamples> tile_depth;
-  alignas(16) std::array<std::uint32_t, kTile * kTile * kMaxSamples> tile_color;
+  alignas(16) std::array<std::uint32_t, kTile * kTile * kMaxSamples> tile_id;
 
   // Frame constants.
   int width = 0, height = 0, samples = 1, tiles_x = 0, tiles_y = 0, attribute_count = 0;
@@ -225,8 +236,11 @@ struct Renderer::Impl {
   std::array<std::int64_t, kMaxSamples> sample_dx{}, sample_dy{};  // 1/256 pixel
   std::array<float, kMaxSamples> sample_fx{}, sample_fy{};         // pixels
   std::uint32_t background = 0;
-  using RasterFunction = void (Impl::*)(const Setup&, int, int, int, int, int, int);
+  Eigen::Array4f background_linear = Eigen::Array4f::Zero();  // clamped to 0..1
+  using RasterFunction = void (Impl::*)(std::uint32_t, int, int, int, int, int, int);
   RasterFunction rasterise = nullptr;  // the instance of raster_triangle for this frame
+  using ResolveFunction = void (Impl::*)(int, int, int, int, int, int, Image&);
+  ResolveFunction resolve = nullptr;  // the instance of resolve_rect for this frame
 
   void vertex_stage(const Mesh& mesh, const Camera& camera, const RenderOptions& options);
   void add_triangle(const std::array<ClipVertex, 3>& vertices, std::uint32_t triangle,
@@ -234,14 +248,15 @@ struct Renderer::Impl {
   void clip_and_add(std::uint32_t triangle, const Mesh& mesh, unsigned clip_mask, float guard_x,
                     float guard_y);
   void raster_tile(int tile_x, int tile_y, Image& target);
-  template <int kSamples, bool kPerPixel, bool kTextured>
-  void raster_triangle(const Setup& setup, int x0, int y0, int x1, int y1, int tile_x0,
+  template <int kSamples>
+  void raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                        int tile_y0);
+  template <int kSamples, bool kPerPixel, bool kTextured>
+  void resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
   template <bool kPerPixel, bool kTextured>
-  [[gnu::always_inline]] std::uint32_t shade(const Setup& setup, float x, float y) const;
+  [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
 #if defined(__SSE2__)
-  template <bool kPerPixel, bool kTextured>
-  void raster_small_triangle_4x(const Setup& setup, int x0, int y0, int x1, int y1, int tile_x0,
+  void raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                                 int tile_y0);
 #endif
 };
@@ -406,9 +421,12 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
                         static_cast<float>(area < 0 ? -area : area);
   setup.depth = make_plane(p, z, inv_det);
   setup.inv_w = make_plane(p, q, inv_det);
-  const bool affine_color = !per_pixel && !textured;
-  if (!affine_color || samples != 4 ||
-      !setup.fits_32_bits) {  // else the SSE2 path, which needs no barycentrics
+  // Gouraud, untextured, 4x and small: the colour is affine in screen space (as in
+  // fixed-function Gouraud hardware); the face's triangles are a few pixels wide, where the
+  // difference from perspective-correct is far below one 8-bit level.
+  ColorPlanes planes{};
+  planes.affine = !per_pixel && !textured && samples == 4 && setup.fits_32_bits;
+  if (!planes.affine) {  // an affine colour needs no barycentrics
     setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
     setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
   }
@@ -434,17 +452,21 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
     setup.attr_d1[a] = values[1][a] - values[0][a];
     setup.attr_d2[a] = values[2][a] - values[0][a];
   }
-  if (affine_color) {
+  if (planes.affine) {
     for (int c = 0; c < 3; ++c) {
-      setup.color_plane[c] = make_plane(
+      const std::array<float, 3> plane = make_plane(
           p,
           {values[0][c] + values[0][3], values[1][c] + values[1][3], values[2][c] + values[2][3]},
           inv_det);
+      planes.c[c] = plane[0];
+      planes.dx[c] = plane[1];
+      planes.dy[c] = plane[2];
     }
   }
 
   const auto index = static_cast<std::uint32_t>(setups.size());
   setups.push_back(setup);
+  color_planes.push_back(planes);
   for (int ty = setup.min_y / kTile; ty <= setup.max_y / kTile; ++ty) {
     for (int tx = setup.min_x / kTile; tx <= setup.max_x / kTile; ++tx) {
       bins[static_cast<size_t>(ty) * tiles_x + tx].push_back(index);
@@ -452,8 +474,19 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   }
 }
 
+// The linear colour (r, g, b, 0) of triangle index at (x, y), clamped to 0..1.
 template <bool kPerPixel, bool kTextured>
-inline std::uint32_t Renderer::Impl::shade(const Setup& setup, float x, float y) const {
+inline Eigen::Array4f Renderer::Impl::shade(std::uint32_t index, float x, float y) const {
+  if constexpr (!kPerPixel && !kTextured) {
+    const ColorPlanes& planes = color_planes[index];
+    if (planes.affine) {
+      const Eigen::Array4f linear = Eigen::Array4f::Map(planes.c.data()) +
+                                    Eigen::Array4f::Map(planes.dx.data()) * x +
+                                    Eigen::Array4f::Map(planes.dy.data()) * y;
+      return linear.max(0.0f).min(1.0f);
+    }
+  }
+  const Setup& setup = setups[index];
   // Perspective-correct barycentrics: b/w and 1/w are affine in screen space.
   const float w = 1.0f / plane_at(setup.inv_w, x, y);
   const float b1 = plane_at(setup.b1_w, x, y) * w;
@@ -479,7 +512,8 @@ inline std::uint32_t Renderer::Impl::shade(const Setup& setup, float x, float y)
     color = color.cwiseProduct(sample_bilinear(*srgb, *texture, v[kCount - 2], v[kCount - 1]));
   }
   color.array() += specular;
-  return pack_srgb(*srgb, color);
+  Eigen::Array4f linear(color.x(), color.y(), color.z(), 0.0f);
+  return linear.max(0.0f).min(1.0f);
 }
 
 namespace {
@@ -522,9 +556,9 @@ inline bool row_span(const std::array<std::int64_t, 3>& value,
 #if defined(__SSE2__)
 // The fast path for 4x multisampling of a triangle whose edge values fit in 32 bits: the
 // four samples of a pixel are tested, depth-compared and written as one SSE2 vector each.
-template <bool kPerPixel, bool kTextured>
-void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0, int x1, int y1,
+void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1,
                                               int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
   const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
   const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
   std::array<std::int64_t, 3> row, step_x, step_y, lowest;
@@ -556,17 +590,7 @@ void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0
                   setup.depth[1] * sample_fx[3] + setup.depth[2] * sample_fy[3]);
   const __m128 depth_step = _mm_set1_ps(setup.depth[1]);
   const __m128i minus_one = _mm_set1_epi32(-1);
-  // Gouraud without texture: the colour is stepped along the row like the depth (affine in
-  // screen space, as fixed-function Gouraud shading is; the face's triangles are a few
-  // pixels wide, where the difference from perspective-correct is far below one level).
-  constexpr bool kAffineColor = !kPerPixel && !kTextured;
-  const __m128 color_dx =
-      _mm_setr_ps(setup.color_plane[0][1], setup.color_plane[1][1], setup.color_plane[2][1], 0.0f);
-  const __m128 color_dy =
-      _mm_setr_ps(setup.color_plane[0][2], setup.color_plane[1][2], setup.color_plane[2][2], 0.0f);
-  const __m128 color_c =
-      _mm_setr_ps(setup.color_plane[0][0], setup.color_plane[1][0], setup.color_plane[2][0], 0.0f);
-  std::uint64_t shaded = 0;
+  const __m128i id = _mm_set1_epi32(static_cast<std::int32_t>(index));
   for (int py = y0; py <= y1; ++py, row[0] += step_y[0], row[1] += step_y[1], row[2] += step_y[2]) {
     int span_begin, span_end;
     if (!row_span(row, step_x, lowest, inverse_step, kSpanSlack, x0, x1, &span_begin, &span_end)) {
@@ -583,70 +607,37 @@ void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0
     __m128 depth = _mm_add_ps(_mm_set1_ps(setup.depth[0] + setup.depth[2] * center_y +
                                           setup.depth[1] * (static_cast<float>(span_begin) + 0.5f)),
                               depth_offset);
-    __m128 color_row = _mm_setzero_ps();
-    if constexpr (kAffineColor) {
-      color_row = _mm_add_ps(
-          color_c,
-          _mm_add_ps(_mm_mul_ps(color_dy, _mm_set1_ps(center_y)),
-                     _mm_mul_ps(color_dx, _mm_set1_ps(static_cast<float>(span_begin) + 0.5f))));
-    }
-    float* depth_out =
-        &tile_depth[static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4];
-    std::uint32_t* color_out =
-        &tile_color[static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4];
-    for (int px = span_begin; px <= span_end; ++px, depth_out += 4, color_out += 4) {
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    // Branch-free: the passing samples take this triangle's depth and index.
+    for (int px = span_begin; px <= span_end; ++px, depth_out += 4, id_out += 4) {
       // Inside where every edge value is >= 0 (the fill rule's bias is already in c).
       const __m128i inside = _mm_and_si128(
           _mm_and_si128(_mm_cmpgt_epi32(edge[0], minus_one), _mm_cmpgt_epi32(edge[1], minus_one)),
           _mm_cmpgt_epi32(edge[2], minus_one));
       const __m128 old_depth = _mm_load_ps(depth_out);
       const __m128 pass = _mm_and_ps(_mm_castsi128_ps(inside), _mm_cmplt_ps(depth, old_depth));
-      const int passed = _mm_movemask_ps(pass);
-      if (passed) {
-        _mm_store_ps(depth_out, _mm_or_ps(_mm_and_ps(pass, depth), _mm_andnot_ps(pass, old_depth)));
-        const int covered = _mm_movemask_ps(_mm_castsi128_ps(inside));
-        __m128i color;
-        if constexpr (kAffineColor) {
-          __m128 linear = color_row;
-          if (covered != 0xf) {
-            const int first = __builtin_ctz(static_cast<unsigned>(covered));
-            linear =
-                _mm_add_ps(linear, _mm_add_ps(_mm_mul_ps(color_dx, _mm_set1_ps(sample_fx[first])),
-                                              _mm_mul_ps(color_dy, _mm_set1_ps(sample_fy[first]))));
-          }
-          color = _mm_set1_epi32(static_cast<int>(pack_srgb_sse(*srgb, linear)));
-        } else {
-          float sx = static_cast<float>(px) + 0.5f, sy = center_y;
-          if (covered != 0xf) {
-            const int first = __builtin_ctz(static_cast<unsigned>(covered));
-            sx += sample_fx[first];
-            sy += sample_fy[first];
-          }
-          color = _mm_set1_epi32(static_cast<int>(shade<kPerPixel, kTextured>(setup, sx, sy)));
-        }
-        ++shaded;
-        const __m128i old_color = _mm_load_si128(reinterpret_cast<const __m128i*>(color_out));
-        const __m128i keep = _mm_castps_si128(pass);
-        _mm_store_si128(
-            reinterpret_cast<__m128i*>(color_out),
-            _mm_or_si128(_mm_and_si128(keep, color), _mm_andnot_si128(keep, old_color)));
-      }
+      _mm_store_ps(depth_out, _mm_or_ps(_mm_and_ps(pass, depth), _mm_andnot_ps(pass, old_depth)));
+      const __m128i old_id = _mm_load_si128(reinterpret_cast<const __m128i*>(id_out));
+      const __m128i keep = _mm_castps_si128(pass);
+      _mm_store_si128(reinterpret_cast<__m128i*>(id_out),
+                      _mm_or_si128(_mm_and_si128(keep, id), _mm_andnot_si128(keep, old_id)));
       for (int k = 0; k < 3; ++k) edge[k] = _mm_add_epi32(edge[k], edge_step[k]);
       depth = _mm_add_ps(depth, depth_step);
-      if constexpr (kAffineColor) color_row = _mm_add_ps(color_row, color_dx);
     }
   }
-  stats.pixels_shaded += shaded;
 }
 #endif
 
-template <int kSamples, bool kPerPixel, bool kTextured>
-void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1, int y1,
+template <int kSamples>
+void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1,
                                      int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
 #if defined(__SSE2__)
   if constexpr (kSamples == 4) {
     if (setup.fits_32_bits) {
-      raster_small_triangle_4x<kPerPixel, kTextured>(setup, x0, y0, x1, y1, tile_x0, tile_y0);
+      raster_small_triangle_4x(index, x0, y0, x1, y1, tile_x0, tile_y0);
       return;
     }
   }
@@ -679,8 +670,6 @@ void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1,
   for (int s = 0; s < kSamples; ++s) {
     depth_offset[s] = setup.depth[1] * sample_fx[s] + setup.depth[2] * sample_fy[s];
   }
-  constexpr unsigned kAllSamples = (1u << kSamples) - 1;
-  std::uint64_t shaded = 0;
   for (int py = y0; py <= y1; ++py, row[0] += step_y[0], row[1] += step_y[1], row[2] += step_y[2]) {
     int span_begin, span_end;
     if (!row_span(row, step_x, lowest, inverse_step, 1.0, x0, x1, &span_begin, &span_end)) {
@@ -696,35 +685,84 @@ void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1,
     for (int px = span_begin; px <= span_end; ++px, depth_row += setup.depth[1], e[0] += step_x[0],
              e[1] += step_x[1], e[2] += step_x[2]) {
       if (e[0] < lowest[0] || e[1] < lowest[1] || e[2] < lowest[2]) continue;
-      unsigned covered = 0;
+      const int base = (tile_row + (px - tile_x0)) * kSamples;
       for (int s = 0; s < kSamples; ++s) {
         const bool inside =
             (e[0] >= threshold[0][s]) & (e[1] >= threshold[1][s]) & (e[2] >= threshold[2][s]);
-        covered |= static_cast<unsigned>(inside) << s;
-      }
-      if (!covered) continue;
-      const int base = (tile_row + (px - tile_x0)) * kSamples;
-      unsigned passed = 0;
-      for (int s = 0; s < kSamples; ++s) {
         const float z = depth_row + depth_offset[s];
-        const bool pass = (covered >> s & 1u) && z < tile_depth[base + s];
-        tile_depth[base + s] = pass ? z : tile_depth[base + s];
-        passed |= static_cast<unsigned>(pass) << s;
+        if (inside && z < tile_depth[base + s]) {
+          tile_depth[base + s] = z;
+          tile_id[base + s] = index;
+        }
       }
-      if (!passed) continue;
-      // Shade once per pixel, at the centre when the triangle covers the whole pixel, else
-      // at the first covered sample (so silhouettes never extrapolate attributes).
-      float sx = static_cast<float>(px) + 0.5f, sy = center_y;
-      if (covered != kAllSamples) {
-        const int first = __builtin_ctz(covered);
-        sx += sample_fx[first];
-        sy += sample_fy[first];
+    }
+  }
+}
+
+namespace {
+
+// Packs a linear colour (r, g, b, unused) into an sRGB pixel.
+inline std::uint32_t pack_linear(const SrgbTables& tables, const Eigen::Array4f& linear) {
+#if defined(__SSE2__)
+  return pack_srgb_sse(tables, _mm_loadu_ps(linear.data()));
+#else
+  return pack_srgb(tables, Eigen::Vector3f(linear.x(), linear.y(), linear.z()));
+#endif
+}
+
+}  // namespace
+
+// Shading happens here, once per pixel for the triangle that covers all of its samples (at
+// the centre, inside the triangle as the samples surround it), else once per triangle seen
+// in the pixel, at the first sample where it was seen; those colours are averaged per
+// sample in linear light.
+template <int kSamples, bool kPerPixel, bool kTextured>
+void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
+                                  Image& target) {
+  std::uint64_t shaded = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * kSamples];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    for (int x = x0; x <= x1; ++x, ids += kSamples) {
+      const float center_x = static_cast<float>(x) + 0.5f;
+      bool same = true;
+      if constexpr (kSamples == 4) {
+#if defined(__SSE2__)
+        // All four samples equal to the first: one compare of the vector with its broadcast.
+        const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
+        same = _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
+#else
+        same = ids[0] == ids[1] && ids[0] == ids[2] && ids[0] == ids[3];
+#endif
       }
-      const std::uint32_t color = shade<kPerPixel, kTextured>(setup, sx, sy);
-      ++shaded;
+      if (same) {
+        if (ids[0] == kNoTriangle) {
+          out[x] = background;
+        } else {
+          out[x] = pack_linear(*srgb, shade<kPerPixel, kTextured>(ids[0], center_x, center_y));
+          ++shaded;
+        }
+        continue;
+      }
+      std::array<Eigen::Array4f, kSamples> colors;
+      Eigen::Array4f sum = Eigen::Array4f::Zero();
       for (int s = 0; s < kSamples; ++s) {
-        if (passed >> s & 1u) tile_color[base + s] = color;
+        int earlier = 0;
+        while (ids[earlier] != ids[s]) ++earlier;
+        if (earlier < s) {
+          colors[s] = colors[earlier];
+        } else if (ids[s] == kNoTriangle) {
+          colors[s] = background_linear;
+        } else {
+          colors[s] = shade<kPerPixel, kTextured>(ids[s], center_x + sample_fx[s],
+                                                  center_y + sample_fy[s]);
+          ++shaded;
+        }
+        sum += colors[s];
       }
+      out[x] = pack_linear(*srgb, sum * (1.0f / kSamples));
     }
   }
   stats.pixels_shaded += shaded;
@@ -755,15 +793,14 @@ void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
     const size_t begin = (static_cast<size_t>(y - y0) * kTile + (rx0 - x0)) * samples;
     const size_t end = (static_cast<size_t>(y - y0) * kTile + (rx1 - x0) + 1) * samples;
     std::fill(tile_depth.begin() + begin, tile_depth.begin() + end, 1.0f);
-    std::fill(tile_color.begin() + begin, tile_color.begin() + end, background);
+    std::fill(tile_id.begin() + begin, tile_id.begin() + end, kNoTriangle);
   }
   for (const std::uint32_t index : bin) {
     const Setup& setup = setups[index];
     const int bx0 = std::max(x0, setup.min_x), by0 = std::max(y0, setup.min_y);
     const int bx1 = std::min(x1, setup.max_x), by1 = std::min(y1, setup.max_y);
-    (this->*rasterise)(setup, bx0, by0, bx1, by1, x0, y0);
+    (this->*rasterise)(index, bx0, by0, bx1, by1, x0, y0);
   }
-  // Resolve: a pixel whose samples agree is copied; others are averaged in linear light.
   for (int y = y0; y <= y1; ++y) {
     auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(x0, y));
     if (y < ry0 || y > ry1) {
@@ -772,24 +809,8 @@ void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
     }
     std::fill(out, out + (rx0 - x0), background);
     std::fill(out + (rx1 - x0 + 1), out + (x1 - x0 + 1), background);
-    const std::uint32_t* in =
-        &tile_color[(static_cast<size_t>(y - y0) * kTile + (rx0 - x0)) * samples];
-    if (samples == 1) {
-      std::copy(in, in + (rx1 - rx0 + 1), out + (rx0 - x0));
-      continue;
-    }
-    for (int x = rx0 - x0; x <= rx1 - x0; ++x, in += 4) {
-#if defined(__SSE2__)
-      // All four samples equal to the first: one compare of the vector with its broadcast.
-      const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(in));
-      const bool same =
-          _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
-#else
-      const bool same = in[0] == in[1] && in[0] == in[2] && in[0] == in[3];
-#endif
-      out[x] = same ? in[0] : average4_srgb(*srgb, in);
-    }
   }
+  (this->*resolve)(x0, y0, rx0, ry0, rx1, ry1, target);
 }
 
 void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOptions& options,
@@ -834,6 +855,10 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
   r.srgb = &srgb_tables();
   r.cull_back_faces = options.cull_back_faces;
   r.background = pack_srgb(*r.srgb, options.background);
+  r.background_linear = Eigen::Array4f(options.background.x(), options.background.y(),
+                                       options.background.z(), 0.0f)
+                            .max(0.0f)
+                            .min(1.0f);
   if (r.samples == 1) {
     r.sample_dx[0] = r.sample_dy[0] = 0;
     r.sample_fx[0] = r.sample_fy[0] = 0;
@@ -846,18 +871,21 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
     }
   }
   {
-    // One instance of the inner loop per sample count, shading mode and texturing.
-    static constexpr Impl::RasterFunction kInstances[2][2][2] = {
-        {{&Impl::raster_triangle<1, false, false>, &Impl::raster_triangle<1, false, true>},
-         {&Impl::raster_triangle<1, true, false>, &Impl::raster_triangle<1, true, true>}},
-        {{&Impl::raster_triangle<4, false, false>, &Impl::raster_triangle<4, false, true>},
-         {&Impl::raster_triangle<4, true, false>, &Impl::raster_triangle<4, true, true>}}};
-    r.rasterise = kInstances[r.samples == 4][r.per_pixel][r.textured];
+    // One instance of the inner loops per sample count (and, for the resolve, which shades,
+    // per shading mode and texturing).
+    r.rasterise = r.samples == 4 ? &Impl::raster_triangle<4> : &Impl::raster_triangle<1>;
+    static constexpr Impl::ResolveFunction kResolve[2][2][2] = {
+        {{&Impl::resolve_rect<1, false, false>, &Impl::resolve_rect<1, false, true>},
+         {&Impl::resolve_rect<1, true, false>, &Impl::resolve_rect<1, true, true>}},
+        {{&Impl::resolve_rect<4, false, false>, &Impl::resolve_rect<4, false, true>},
+         {&Impl::resolve_rect<4, true, false>, &Impl::resolve_rect<4, true, true>}}};
+    r.resolve = kResolve[r.samples == 4][r.per_pixel][r.textured];
   }
   if (target.width != r.width || target.height != r.height) target = Image(r.width, r.height);
   r.bins.resize(static_cast<size_t>(r.tiles_x) * r.tiles_y);
   for (auto& bin : r.bins) bin.clear();
   r.setups.clear();
+  r.color_planes.clear();
 
   r.vertex_stage(mesh, camera, options);
 
