@@ -13,6 +13,12 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// An AVX-512 inner loop, chosen at run time where the CPU has it (the build targets plain
+// x86-64, so the function carries its own target attribute).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(FAPX_RASTER_NO_AVX512)
+#define FAPX_RASTER_AVX512 1
+#include <immintrin.h>
+#endif
 
 #include "core/error.h"
 #include "player/raster/srgb.h"
@@ -259,6 +265,12 @@ struct Renderer::Impl {
   void raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                                 int tile_y0);
 #endif
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx512f")]] void raster_small_triangle_avx512(std::uint32_t index, int x0, int y0,
+                                                               int x1, int y1, int tile_x0,
+                                                               int tile_y0);
+#endif
+  bool use_avx512 = false;  // this frame: the CPU has AVX-512F and the options allow it
 };
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
@@ -630,6 +642,78 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
 }
 #endif
 
+#if defined(FAPX_RASTER_AVX512)
+// The same triangles as raster_small_triangle_4x with AVX-512 where the CPU has it: four
+// pixels of a row (16 samples) per vector, tested with mask registers and written with
+// masked stores, so no span is solved per row (the face's rows are about 4 pixels long,
+// and solving the span cost more than testing the whole row of the box).
+[[gnu::target("avx512f")]] void Renderer::Impl::raster_small_triangle_avx512(std::uint32_t index,
+                                                                             int x0, int y0, int x1,
+                                                                             int y1, int tile_x0,
+                                                                             int tile_y0) {
+  const Setup& setup = setups[index];
+  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
+  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
+  // Lane 4 p + s: sample s of pixel p of the four. Offsets from the first pixel's centre.
+  alignas(64) std::array<std::array<std::int32_t, 16>, 3> lane_edge;
+  alignas(64) std::array<float, 16> lane_depth;
+  std::array<std::int32_t, 3> row, step_y;
+  __m512i edge_lanes[3], chunk_step[3];
+  for (int k = 0; k < 3; ++k) {
+    // Inside the box, edge values (and these offsets) fit in 32 bits (fits_32_bits).
+    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
+    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
+    for (int p = 0; p < 4; ++p) {
+      for (int s = 0; s < 4; ++s) {
+        lane_edge[k][4 * p + s] = static_cast<std::int32_t>(
+            setup.a[k] * (p * kSubpixel + sample_dx[s]) + setup.b[k] * sample_dy[s]);
+      }
+    }
+    edge_lanes[k] = _mm512_load_si512(lane_edge[k].data());
+    chunk_step[k] = _mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 4 * kSubpixel));
+  }
+  for (int p = 0; p < 4; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      lane_depth[4 * p + s] =
+          setup.depth[1] * (static_cast<float>(p) + sample_fx[s]) + setup.depth[2] * sample_fy[s];
+    }
+  }
+  const __m512 depth_lanes = _mm512_load_ps(lane_depth.data());
+  const __m512 depth_chunk_step = _mm512_set1_ps(4.0f * setup.depth[1]);
+  const __m512i minus_one = _mm512_set1_epi32(-1);
+  const __m512i id = _mm512_set1_epi32(static_cast<std::int32_t>(index));
+  const int chunks = (x1 - x0 + 4) / 4;
+  const int last_pixels = x1 - x0 + 1 - 4 * (chunks - 1);  // 1..4
+  const __mmask16 last_mask = static_cast<__mmask16>((1u << (4 * last_pixels)) - 1u);
+  const float first_x = static_cast<float>(x0) + 0.5f;
+  for (int py = y0; py <= y1; ++py) {
+    const float center_y = static_cast<float>(py) + 0.5f;
+    __m512i edge[3];
+    for (int k = 0; k < 3; ++k)
+      edge[k] = _mm512_add_epi32(_mm512_set1_epi32(row[k]), edge_lanes[k]);
+    __m512 depth = _mm512_add_ps(
+        _mm512_set1_ps(setup.depth[0] + setup.depth[2] * center_y + setup.depth[1] * first_x),
+        depth_lanes);
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (x0 - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    for (int c = 0; c < chunks; ++c, depth_out += 16, id_out += 16) {
+      __mmask16 inside = c + 1 < chunks ? static_cast<__mmask16>(0xffff) : last_mask;
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[0], minus_one);
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[1], minus_one);
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[2], minus_one);
+      const __m512 old_depth = _mm512_maskz_loadu_ps(inside, depth_out);
+      const __mmask16 pass = _mm512_mask_cmp_ps_mask(inside, depth, old_depth, _CMP_LT_OQ);
+      _mm512_mask_storeu_ps(depth_out, pass, depth);
+      _mm512_mask_storeu_epi32(id_out, pass, id);
+      for (int k = 0; k < 3; ++k) edge[k] = _mm512_add_epi32(edge[k], chunk_step[k]);
+      depth = _mm512_add_ps(depth, depth_chunk_step);
+    }
+    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+  }
+}
+#endif
+
 template <int kSamples>
 void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1,
                                      int tile_x0, int tile_y0) {
@@ -637,6 +721,12 @@ void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1
 #if defined(__SSE2__)
   if constexpr (kSamples == 4) {
     if (setup.fits_32_bits) {
+#if defined(FAPX_RASTER_AVX512)
+      if (use_avx512) {
+        raster_small_triangle_avx512(index, x0, y0, x1, y1, tile_x0, tile_y0);
+        return;
+      }
+#endif
       raster_small_triangle_4x(index, x0, y0, x1, y1, tile_x0, tile_y0);
       return;
     }
@@ -756,8 +846,8 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
         } else if (ids[s] == kNoTriangle) {
           colors[s] = background_linear;
         } else {
-          colors[s] = shade<kPerPixel, kTextured>(ids[s], center_x + sample_fx[s],
-                                                  center_y + sample_fy[s]);
+          colors[s] =
+              shade<kPerPixel, kTextured>(ids[s], center_x + sample_fx[s], center_y + sample_fy[s]);
           ++shaded;
         }
         sum += colors[s];
@@ -854,11 +944,15 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
                   options.shininess, mesh.specular};
   r.srgb = &srgb_tables();
   r.cull_back_faces = options.cull_back_faces;
+#if defined(FAPX_RASTER_AVX512)
+  static const bool cpu_has_avx512 = __builtin_cpu_supports("avx512f");
+  r.use_avx512 = cpu_has_avx512 && options.allow_avx512;
+#endif
   r.background = pack_srgb(*r.srgb, options.background);
-  r.background_linear = Eigen::Array4f(options.background.x(), options.background.y(),
-                                       options.background.z(), 0.0f)
-                            .max(0.0f)
-                            .min(1.0f);
+  r.background_linear =
+      Eigen::Array4f(options.background.x(), options.background.y(), options.background.z(), 0.0f)
+          .max(0.0f)
+          .min(1.0f);
   if (r.samples == 1) {
     r.sample_dx[0] = r.sample_dy[0] = 0;
     r.sample_fx[0] = r.sample_fy[0] = 0;

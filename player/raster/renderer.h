@@ -39,6 +39,9 @@ struct RenderOptions {
   float shininess = 24.0f;                            // Blinn-Phong exponent
   Shading shading = Shading::kPerVertex;
   bool cull_back_faces = true;  // false: both sides drawn, back sides lit from behind
+  // Where the CPU has AVX-512F, small triangles take an AVX-512 loop; false keeps the SSE2
+  // loop (the tests compare the two; the images agree).
+  bool allow_avx512 = true;
 };
 
 // What the last frame cost; the benchmark prints these.

@@ -410,6 +410,44 @@ TEST(Rasteriser, ScalarAndSimdPathsCoverTheSameSamples) {
   EXPECT_GT(partial, 100);
 }
 
+// Small triangles take an AVX-512 loop where the CPU has it, else the SSE2 loop: overlapping
+// triangles at distinct depths, at an odd size (rows end inside a vector of four pixels),
+// must give the same image either way.
+TEST(Rasteriser, Avx512AndSse2PathsGiveTheSameImage) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx512f")) GTEST_SKIP() << "this CPU has no AVX-512F";
+#else
+  GTEST_SKIP() << "no AVX-512 path on this platform";
+#endif
+  constexpr int kW = 97, kH = 61;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<float> x(-4.0f, kW + 4.0f), y(-4.0f, kH + 4.0f), size(1.0f, 9.0f);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Mesh mesh;
+  for (int i = 0; i < 400; ++i) {
+    const float cx = x(random), cy = y(random), r = size(random);
+    const float depth = -0.002f * static_cast<float>(i);  // each triangle on its own plane
+    const float a = 6.2832f * unit(random);
+    auto corner = [&](float angle) {
+      return world_at_pixel(cx + r * std::cos(angle), cy + r * std::sin(angle), kW, kH, depth);
+    };
+    // Counter-clockwise on screen with y up: angles decreasing in y-down pixel space.
+    add_flat_triangle(mesh, corner(a), corner(a - 2.0f), corner(a - 4.0f),
+                      Eigen::Vector3f(unit(random), unit(random), unit(random)));
+  }
+  RenderOptions options = flat_options(kW, kH, 4);
+  options.ambient = 0.6f;  // with some diffuse, so the colour is not flat
+  const Image wide = render(mesh, Camera{}, options);
+  options.allow_avx512 = false;
+  const Image sse2 = render(mesh, Camera{}, options);
+  EXPECT_EQ(wide.rgba, sse2.rgba);
+  int drawn = 0;
+  for (int py = 0; py < kH; ++py) {
+    for (int px = 0; px < kW; ++px) drawn += !is_background(wide, px, py);
+  }
+  EXPECT_GT(drawn, kW * kH / 2);
+}
+
 TEST(Rasteriser, ReusedRendererGivesTheSameImage) {
   Mesh mesh;
   add_flat_triangle(mesh, world_at_pixel(1, 1, 40, 30), world_at_pixel(3, 28, 40, 30),
