@@ -113,14 +113,17 @@ int main(int argc, char** argv) {
   fapx::Renderer renderer;
   fapx::Image image;
   auto draw = [&](int f) {
-    if (scene) scene->render(moving_frame(f), width, height, image);
-    else renderer.render(mesh, fapx::Camera{}, options, image);
+    if (scene)
+      scene->render(moving_frame(f), width, height, image);
+    else
+      renderer.render(mesh, fapx::Camera{}, options, image);
   };
   draw(0);  // warm up: buffers reach their size
-  std::vector<double> times;
+  std::vector<double> times, cpu_times;
   double cpu_total = 0;
   std::uint64_t triangles = 0, pixels = 0;
-  const std::size_t triangle_count = scene ? scene->face().neutral().triangles.size() : mesh.triangles.size();
+  const std::size_t triangle_count =
+      scene ? scene->face().neutral().triangles.size() : mesh.triangles.size();
   for (int f = 0; f < frames; ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = cpu_ms();
@@ -129,11 +132,13 @@ int main(int argc, char** argv) {
     const auto stop = std::chrono::steady_clock::now();
     times.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
     cpu_total += cpu_stop - cpu_start;
+    cpu_times.push_back(cpu_stop - cpu_start);
     const fapx::RenderStats& stats = scene ? scene->stats() : renderer.stats();
     triangles += stats.triangles_rasterised;
     pixels += stats.pixels_shaded;
   }
   std::sort(times.begin(), times.end());
+  std::sort(cpu_times.begin(), cpu_times.end());
   double total = 0;
   for (const double t : times) total += t;
   const double mean = total / static_cast<double>(frames);
@@ -142,6 +147,10 @@ int main(int argc, char** argv) {
               shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames);
   const double cpu_mean = cpu_total / frames;
   std::printf("  ms/frame (CPU time of this thread, deform + normals + render): %.3f\n", cpu_mean);
+  // On a shared machine a busy sibling hardware thread slows some frames: the median and
+  // the minimum of the frames' CPU times show the frame's own cost.
+  std::printf("  ms/frame (CPU time per frame): median %.3f, min %.3f\n",
+              cpu_times[cpu_times.size() / 2], cpu_times.front());
   std::printf("  ms/frame (wall clock): mean %.3f, median %.3f, min %.3f\n", mean,
               times[times.size() / 2], times.front());
   std::printf("  triangles/s (rasterised, CPU time): %.3g (%.0f per frame)\n",

@@ -69,9 +69,6 @@ struct ColorPlanes {
   bool affine;  // false: shaded with perspective-correct barycentrics from the Setup
 };
 
-// The triangle (setup index) seen at a sample; none: the background.
-constexpr std::uint32_t kNoTriangle = 0xffffffffu;
-
 // Round to nearest (inside the guard band, so in range).
 inline std::int64_t round_to_int64(float v) {
 #if defined(__SSE2__)
@@ -242,6 +239,9 @@ struct Renderer::Impl {
   std::array<std::int64_t, kMaxSamples> sample_dx{}, sample_dy{};  // 1/256 pixel
   std::array<float, kMaxSamples> sample_fx{}, sample_fy{};         // pixels
   std::uint32_t background = 0;
+  // The index a sample holds where no triangle covers it: one past the last triangle, whose
+  // ColorPlanes entry is the background.
+  std::uint32_t background_id = 0;
   Eigen::Array4f background_linear = Eigen::Array4f::Zero();  // clamped to 0..1
   using RasterFunction = void (Impl::*)(std::uint32_t, int, int, int, int, int, int);
   RasterFunction rasterise = nullptr;  // the instance of raster_triangle for this frame
@@ -259,6 +259,7 @@ struct Renderer::Impl {
                        int tile_y0);
   template <int kSamples, bool kPerPixel, bool kTextured>
   void resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
+  void resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
   template <bool kPerPixel, bool kTextured>
   [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
 #if defined(__SSE2__)
@@ -828,7 +829,7 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
 #endif
       }
       if (same) {
-        if (ids[0] == kNoTriangle) {
+        if (ids[0] == background_id) {
           out[x] = background;
         } else {
           out[x] = pack_linear(*srgb, shade<kPerPixel, kTextured>(ids[0], center_x, center_y));
@@ -843,7 +844,7 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
         while (ids[earlier] != ids[s]) ++earlier;
         if (earlier < s) {
           colors[s] = colors[earlier];
-        } else if (ids[s] == kNoTriangle) {
+        } else if (ids[s] == background_id) {
           colors[s] = background_linear;
         } else {
           colors[s] =
@@ -856,6 +857,83 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
     }
   }
   stats.pixels_shaded += shaded;
+}
+
+// The resolve of the default case (Gouraud, untextured, 4x), where shading is one affine
+// plane per triangle: every sample of a pixel that several triangles share is shaded at its
+// own position, branch-free (the background is the plane after the last triangle's).
+void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
+                                        Image& target) {
+#if defined(__SSE2__)
+  const ColorPlanes* planes = color_planes.data();
+  const std::uint32_t background_index = background_id;
+  const std::uint32_t background_pixel = background;
+  const SrgbTables& tables = *srgb;
+  const __m128 quarter = _mm_set1_ps(0.25f);
+  __m128 offset_x[4], offset_y[4];
+  for (int s = 0; s < 4; ++s) {
+    offset_x[s] = _mm_set1_ps(sample_fx[s]);
+    offset_y[s] = _mm_set1_ps(sample_fy[s]);
+  }
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  std::uint64_t shaded = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const __m128 center_y = _mm_set1_ps(static_cast<float>(y) + 0.5f);
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      const __m128 center_x = _mm_set1_ps(static_cast<float>(x) + 0.5f);
+      const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
+      const bool same =
+          _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
+      if (same) {
+        const std::uint32_t id = ids[0];
+        if (id == background_index) {
+          out[x] = background_pixel;
+          continue;
+        }
+        const ColorPlanes& p = planes[id];
+        __m128 linear;
+        if (p.affine) [[likely]] {
+          linear = _mm_add_ps(_mm_load_ps(p.c.data()),
+                              _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), center_x),
+                                         _mm_mul_ps(_mm_load_ps(p.dy.data()), center_y)));
+        } else {
+          const Eigen::Array4f color =
+              shade<false, false>(id, static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+          linear = _mm_loadu_ps(color.data());
+        }
+        out[x] = pack_srgb_sse(tables, linear);
+        ++shaded;
+        continue;
+      }
+      __m128 sum = zero;
+      for (int s = 0; s < 4; ++s) {
+        const ColorPlanes& p = planes[ids[s]];
+        const __m128 sx = _mm_add_ps(center_x, offset_x[s]);
+        const __m128 sy = _mm_add_ps(center_y, offset_y[s]);
+        __m128 linear;
+        if (p.affine) [[likely]] {
+          linear = _mm_add_ps(_mm_load_ps(p.c.data()),
+                              _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), sx),
+                                         _mm_mul_ps(_mm_load_ps(p.dy.data()), sy)));
+          linear = _mm_min_ps(_mm_max_ps(linear, zero), one);
+        } else {
+          const Eigen::Array4f color =
+              shade<false, false>(ids[s], _mm_cvtss_f32(sx), _mm_cvtss_f32(sy));
+          linear = _mm_loadu_ps(color.data());
+        }
+        sum = _mm_add_ps(sum, linear);
+      }
+      shaded += 4;
+      out[x] = pack_srgb_sse(tables, _mm_mul_ps(sum, quarter));
+    }
+  }
+  stats.pixels_shaded += shaded;
+#else
+  resolve_rect<4, false, false>(tile_x0, tile_y0, x0, y0, x1, y1, target);
+#endif
 }
 
 void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
@@ -883,7 +961,7 @@ void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
     const size_t begin = (static_cast<size_t>(y - y0) * kTile + (rx0 - x0)) * samples;
     const size_t end = (static_cast<size_t>(y - y0) * kTile + (rx1 - x0) + 1) * samples;
     std::fill(tile_depth.begin() + begin, tile_depth.begin() + end, 1.0f);
-    std::fill(tile_id.begin() + begin, tile_id.begin() + end, kNoTriangle);
+    std::fill(tile_id.begin() + begin, tile_id.begin() + end, background_id);
   }
   for (const std::uint32_t index : bin) {
     const Setup& setup = setups[index];
@@ -971,7 +1049,7 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
     static constexpr Impl::ResolveFunction kResolve[2][2][2] = {
         {{&Impl::resolve_rect<1, false, false>, &Impl::resolve_rect<1, false, true>},
          {&Impl::resolve_rect<1, true, false>, &Impl::resolve_rect<1, true, true>}},
-        {{&Impl::resolve_rect<4, false, false>, &Impl::resolve_rect<4, false, true>},
+        {{&Impl::resolve_gouraud_4x, &Impl::resolve_rect<4, false, true>},
          {&Impl::resolve_rect<4, true, false>, &Impl::resolve_rect<4, true, true>}}};
     r.resolve = kResolve[r.samples == 4][r.per_pixel][r.textured];
   }
@@ -1016,6 +1094,11 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
   }
   r.stats.triangles_submitted = mesh.triangles.size();
   r.stats.triangles_rasterised = r.setups.size();
+  r.background_id = static_cast<std::uint32_t>(r.setups.size());
+  ColorPlanes background_planes{};
+  for (int c = 0; c < 3; ++c) background_planes.c[c] = r.background_linear[c];
+  background_planes.affine = true;
+  r.color_planes.push_back(background_planes);
   for (int ty = 0; ty < r.tiles_y; ++ty) {
     for (int tx = 0; tx < r.tiles_x; ++tx) r.raster_tile(tx, ty, target);
   }
