@@ -655,31 +655,34 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
   const Setup& setup = setups[index];
   const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
   const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
-  // Lane 4 p + s: sample s of pixel p of the four. Offsets from the first pixel's centre.
-  alignas(64) std::array<std::array<std::int32_t, 16>, 3> lane_edge;
-  alignas(64) std::array<float, 16> lane_depth;
+  // Lane 4 p + s: sample s of pixel p of the four, at lane_x, lane_y from the first pixel's
+  // centre (in 1/256 pixel for the edges, in pixels for the depth). Inside the box, edge
+  // values (and these offsets) fit in 32 bits (fits_32_bits).
+  alignas(64) std::array<std::int32_t, 16> lane_x, lane_y;
+  alignas(64) std::array<float, 16> lane_fx, lane_fy;
+  for (int p = 0; p < 4; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
+      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
+      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
+      lane_fy[4 * p + s] = sample_fy[s];
+    }
+  }
+  const __m512i lanes_x = _mm512_load_si512(lane_x.data());
+  const __m512i lanes_y = _mm512_load_si512(lane_y.data());
   std::array<std::int32_t, 3> row, step_y;
   __m512i edge_lanes[3], chunk_step[3];
   for (int k = 0; k < 3; ++k) {
-    // Inside the box, edge values (and these offsets) fit in 32 bits (fits_32_bits).
     row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
     step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
-    for (int p = 0; p < 4; ++p) {
-      for (int s = 0; s < 4; ++s) {
-        lane_edge[k][4 * p + s] = static_cast<std::int32_t>(
-            setup.a[k] * (p * kSubpixel + sample_dx[s]) + setup.b[k] * sample_dy[s]);
-      }
-    }
-    edge_lanes[k] = _mm512_load_si512(lane_edge[k].data());
+    edge_lanes[k] = _mm512_add_epi32(
+        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
+        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
     chunk_step[k] = _mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 4 * kSubpixel));
   }
-  for (int p = 0; p < 4; ++p) {
-    for (int s = 0; s < 4; ++s) {
-      lane_depth[4 * p + s] =
-          setup.depth[1] * (static_cast<float>(p) + sample_fx[s]) + setup.depth[2] * sample_fy[s];
-    }
-  }
-  const __m512 depth_lanes = _mm512_load_ps(lane_depth.data());
+  const __m512 depth_lanes =
+      _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(setup.depth[1]), _mm512_load_ps(lane_fx.data())),
+                    _mm512_mul_ps(_mm512_set1_ps(setup.depth[2]), _mm512_load_ps(lane_fy.data())));
   const __m512 depth_chunk_step = _mm512_set1_ps(4.0f * setup.depth[1]);
   const __m512i minus_one = _mm512_set1_epi32(-1);
   const __m512i id = _mm512_set1_epi32(static_cast<std::int32_t>(index));
