@@ -45,6 +45,13 @@ struct ClipVertex {
   Eigen::Vector3f weights;
 };
 
+// A vertex after the perspective divide and viewport: pixel coordinates (y down) snapped to
+// the subpixel grid, depth z/w and 1/w.
+struct ScreenVertex {
+  std::int64_t x, y;
+  float depth, inv_w;
+};
+
 // A triangle ready to rasterise.
 struct Setup {
   // Edge functions E(x, y) = a x + b y + c in 1/256 pixel units; inside when all >= 0
@@ -218,6 +225,8 @@ struct Renderer::Impl {
   RenderStats stats;
   // Per frame, reused.
   std::vector<Eigen::Vector4f> clip;
+  std::vector<unsigned> outcodes;    // per vertex, against the clip planes and the sides
+  std::vector<ScreenVertex> screen;  // per vertex; valid where no clip plane cuts
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes;
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes_back;
   std::vector<Setup> setups;
@@ -249,8 +258,14 @@ struct Renderer::Impl {
   ResolveFunction resolve = nullptr;  // the instance of resolve_rect for this frame
 
   void vertex_stage(const Mesh& mesh, const Camera& camera, const RenderOptions& options);
+  ScreenVertex project(const Eigen::Vector4f& clip_position) const;
+  // A clipped piece: projected here, attributes mixed by the clip weights.
   void add_triangle(const std::array<ClipVertex, 3>& vertices, std::uint32_t triangle,
-                    const Mesh& mesh, bool clipped);
+                    const Mesh& mesh);
+  // clipped: null for a whole mesh triangle (vertices in the mesh's order).
+  void add_screen_triangle(const std::array<ScreenVertex, 3>& vertices,
+                           const std::array<ClipVertex, 3>* clipped, std::uint32_t triangle,
+                           const Mesh& mesh);
   void clip_and_add(std::uint32_t triangle, const Mesh& mesh, unsigned clip_mask, float guard_x,
                     float guard_y);
   void raster_tile(int tile_x, int tile_y, Image& target);
@@ -360,30 +375,35 @@ void Renderer::Impl::clip_and_add(std::uint32_t triangle, const Mesh& mesh, unsi
     std::swap(in, out);
     if (count < 3) return;
   }
-  for (int i = 1; i + 1 < count; ++i) add_triangle({in[0], in[i], in[i + 1]}, triangle, mesh, true);
+  for (int i = 1; i + 1 < count; ++i) add_triangle({in[0], in[i], in[i + 1]}, triangle, mesh);
+}
+
+ScreenVertex Renderer::Impl::project(const Eigen::Vector4f& v) const {
+  ScreenVertex out;
+  const float w_inverse = 1.0f / v.w();
+  const float x = (v.x() * w_inverse * 0.5f + 0.5f) * static_cast<float>(width);
+  const float y = (0.5f - v.y() * w_inverse * 0.5f) * static_cast<float>(height);
+  out.x = round_to_int64(x * kSubpixel);
+  out.y = round_to_int64(y * kSubpixel);
+  out.depth = v.z() * w_inverse;
+  out.inv_w = w_inverse;
+  return out;
 }
 
 void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std::uint32_t triangle,
-                                  const Mesh& mesh, bool clipped) {
-  // Perspective divide and viewport: pixel coordinates, y down, snapped to the subpixel grid.
-  std::array<std::int64_t, 3> fx, fy;
-  std::array<Eigen::Vector2f, 3> screen;
-  std::array<float, 3> depth, inv_w;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector4f& v = vertices[i].position;
-    const float w_inverse = 1.0f / v.w();
-    const float x = (v.x() * w_inverse * 0.5f + 0.5f) * static_cast<float>(width);
-    const float y = (0.5f - v.y() * w_inverse * 0.5f) * static_cast<float>(height);
-    fx[i] = round_to_int64(x * kSubpixel);
-    fy[i] = round_to_int64(y * kSubpixel);
-    screen[i] = Eigen::Vector2f(static_cast<float>(fx[i]) / kSubpixel,
-                                static_cast<float>(fy[i]) / kSubpixel);
-    depth[i] = v.z() * w_inverse;
-    inv_w[i] = w_inverse;
-  }
+                                  const Mesh& mesh) {
+  add_screen_triangle(
+      {project(vertices[0].position), project(vertices[1].position), project(vertices[2].position)},
+      &vertices, triangle, mesh);
+}
+
+void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vertices,
+                                         const std::array<ClipVertex, 3>* clipped,
+                                         std::uint32_t triangle, const Mesh& mesh) {
   // Twice the signed area on the snapped grid; with y down, a triangle that is
   // counter-clockwise in the world (front facing) has a negative area here.
-  const std::int64_t area = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
+  const std::int64_t area = (vertices[1].x - vertices[0].x) * (vertices[2].y - vertices[0].y) -
+                            (vertices[1].y - vertices[0].y) * (vertices[2].x - vertices[0].x);
   if (area == 0) return;  // degenerate: covers no sample
   const bool back_facing = area > 0;
   if (back_facing && cull_back_faces) return;
@@ -396,11 +416,13 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   std::array<Eigen::Vector2f, 3> p;
   std::array<float, 3> z, q;
   for (int i = 0; i < 3; ++i) {
-    x[i] = fx[order[i]];
-    y[i] = fy[order[i]];
-    p[i] = screen[order[i]];
-    z[i] = depth[order[i]];
-    q[i] = inv_w[order[i]];
+    const ScreenVertex& v = vertices[order[i]];
+    x[i] = v.x;
+    y[i] = v.y;
+    p[i] =
+        Eigen::Vector2f(static_cast<float>(v.x) / kSubpixel, static_cast<float>(v.y) / kSubpixel);
+    z[i] = v.depth;
+    q[i] = v.inv_w;
   }
   // Bounding box in pixels, clipped to the target; empty means nothing to draw.
   const std::int64_t min_fx = std::min({x[0], x[1], x[2]}), max_fx = std::max({x[0], x[1], x[2]});
@@ -450,11 +472,11 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   const auto& source = use_back ? vertex_attributes_back : vertex_attributes;
   std::array<std::array<float, kMaxAttributes>, 3> values;
   for (int i = 0; i < 3; ++i) {
-    const ClipVertex& v = vertices[order[i]];
     if (!clipped) {
       values[i] = source[indices[order[i]]];  // weights are the unit vector of vertex order[i]
       continue;
     }
+    const ClipVertex& v = (*clipped)[order[i]];
     for (int a = 0; a < attribute_count; ++a) {
       values[i][a] = v.weights[0] * source[indices[0]][a] + v.weights[1] * source[indices[1]][a] +
                      v.weights[2] * source[indices[2]][a];
@@ -1067,32 +1089,26 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
   const float guard_x = kGuardBandPixels * 2.0f / static_cast<float>(r.width);
   const float guard_y = kGuardBandPixels * 2.0f / static_cast<float>(r.height);
   constexpr unsigned kClipMask = (1u << kClipPlaneCount) - 1;
+  // Outcodes and the projection once per vertex (a vertex is shared by about six triangles).
+  r.outcodes.resize(n);
+  r.screen.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    r.outcodes[i] = outcode(r.clip[i], guard_x, guard_y);
+    if ((r.outcodes[i] & kClipMask) == 0) r.screen[i] = r.project(r.clip[i]);
+  }
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& indices = mesh.triangles[t];
-    const unsigned c0 = outcode(r.clip[indices[0]], guard_x, guard_y);
-    const unsigned c1 = outcode(r.clip[indices[1]], guard_x, guard_y);
-    const unsigned c2 = outcode(r.clip[indices[2]], guard_x, guard_y);
+    const unsigned c0 = r.outcodes[indices[0]];
+    const unsigned c1 = r.outcodes[indices[1]];
+    const unsigned c2 = r.outcodes[indices[2]];
     if (c0 & c1 & c2) continue;  // wholly outside one plane
     const unsigned crossing = (c0 | c1 | c2) & kClipMask;
-    if (options.cull_back_faces && crossing == 0) {
-      // Cull in clip space before setup: the sign of the projected area (w > 0 here).
-      const Eigen::Vector4f& a = r.clip[indices[0]];
-      const Eigen::Vector4f& b = r.clip[indices[1]];
-      const Eigen::Vector4f& c = r.clip[indices[2]];
-      const float ax = a.x() / a.w(), ay = a.y() / a.w();
-      const float area =
-          (b.x() / b.w() - ax) * (c.y() / c.w() - ay) - (b.y() / b.w() - ay) * (c.x() / c.w() - ax);
-      if (area <= 0) continue;
-    }
     if (crossing) {
       r.clip_and_add(static_cast<std::uint32_t>(t), mesh, crossing, guard_x, guard_y);
     } else {
-      std::array<ClipVertex, 3> vertices;
-      for (int i = 0; i < 3; ++i) {
-        vertices[i].position = r.clip[indices[i]];
-        vertices[i].weights = Eigen::Vector3f::Unit(i);
-      }
-      r.add_triangle(vertices, static_cast<std::uint32_t>(t), mesh, false);
+      // Culling (by the sign of the snapped area) comes first in the setup.
+      r.add_screen_triangle({r.screen[indices[0]], r.screen[indices[1]], r.screen[indices[2]]},
+                            nullptr, static_cast<std::uint32_t>(t), mesh);
     }
   }
   r.stats.triangles_submitted = mesh.triangles.size();
