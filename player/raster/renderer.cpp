@@ -275,6 +275,10 @@ struct Renderer::Impl {
   template <int kSamples, bool kPerPixel, bool kTextured>
   void resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
   void resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
+#if defined(__SSE2__)
+  __m128 gouraud_pixel(const std::uint32_t* ids, float center_x, float center_y,
+                       std::uint64_t* shaded) const;
+#endif
   template <bool kPerPixel, bool kTextured>
   [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
 #if defined(__SSE2__)
@@ -884,75 +888,69 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
   stats.pixels_shaded += shaded;
 }
 
-// The resolve of the default case (Gouraud, untextured, 4x), where shading is one affine
-// plane per triangle: every sample of a pixel that several triangles share is shaded at its
-// own position, branch-free (the background is the plane after the last triangle's).
+#if defined(__SSE2__)
+// The linear colour (r, g, b, 0, clamped) of one pixel in the default case (Gouraud,
+// untextured, 4x), where shading is one affine plane per triangle. A pixel whose samples
+// all show one triangle is shaded at its centre; the samples of a pixel that several
+// triangles share are each shaded at their own position, without branches (the background
+// is one more plane, after the last triangle's), and averaged.
+[[gnu::always_inline]] inline __m128 Renderer::Impl::gouraud_pixel(const std::uint32_t* ids,
+                                                                   float center_x, float center_y,
+                                                                   std::uint64_t* shaded) const {
+  const ColorPlanes* planes = color_planes.data();
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
+  const bool same = _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
+  if (same) {
+    if (ids[0] == background_id) return _mm_loadu_ps(background_linear.data());
+    const ColorPlanes& p = planes[ids[0]];
+    ++*shaded;
+    if (!p.affine) [[unlikely]] {
+      return _mm_loadu_ps(shade<false, false>(ids[0], center_x, center_y).data());
+    }
+    const __m128 linear =
+        _mm_add_ps(_mm_load_ps(p.c.data()),
+                   _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(center_x)),
+                              _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(center_y))));
+    return _mm_min_ps(_mm_max_ps(linear, zero), one);
+  }
+  __m128 sum = zero;
+  for (int s = 0; s < 4; ++s) {
+    const ColorPlanes& p = planes[ids[s]];
+    const float sx = center_x + sample_fx[s], sy = center_y + sample_fy[s];
+    __m128 linear;
+    if (p.affine) [[likely]] {
+      linear = _mm_add_ps(_mm_load_ps(p.c.data()),
+                          _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
+                                     _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
+      linear = _mm_min_ps(_mm_max_ps(linear, zero), one);
+    } else {
+      linear = _mm_loadu_ps(shade<false, false>(ids[s], sx, sy).data());
+    }
+    sum = _mm_add_ps(sum, linear);
+  }
+  *shaded += 4;
+  return _mm_mul_ps(sum, _mm_set1_ps(0.25f));
+}
+#endif
+
 void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
                                         Image& target) {
 #if defined(__SSE2__)
-  const ColorPlanes* planes = color_planes.data();
-  const std::uint32_t background_index = background_id;
-  const std::uint32_t background_pixel = background;
-  const SrgbTables& tables = *srgb;
-  const __m128 quarter = _mm_set1_ps(0.25f);
-  __m128 offset_x[4], offset_y[4];
-  for (int s = 0; s < 4; ++s) {
-    offset_x[s] = _mm_set1_ps(sample_fx[s]);
-    offset_y[s] = _mm_set1_ps(sample_fy[s]);
-  }
-  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
   std::uint64_t shaded = 0;
   for (int y = y0; y <= y1; ++y) {
     auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
     const std::uint32_t* ids =
         &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
-    const __m128 center_y = _mm_set1_ps(static_cast<float>(y) + 0.5f);
+    const float center_y = static_cast<float>(y) + 0.5f;
     for (int x = x0; x <= x1; ++x, ids += 4) {
-      const __m128 center_x = _mm_set1_ps(static_cast<float>(x) + 0.5f);
-      const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
-      const bool same =
-          _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
-      if (same) {
-        const std::uint32_t id = ids[0];
-        if (id == background_index) {
-          out[x] = background_pixel;
-          continue;
-        }
-        const ColorPlanes& p = planes[id];
-        __m128 linear;
-        if (p.affine) [[likely]] {
-          linear = _mm_add_ps(_mm_load_ps(p.c.data()),
-                              _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), center_x),
-                                         _mm_mul_ps(_mm_load_ps(p.dy.data()), center_y)));
-        } else {
-          const Eigen::Array4f color =
-              shade<false, false>(id, static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
-          linear = _mm_loadu_ps(color.data());
-        }
-        out[x] = pack_srgb_sse(tables, linear);
-        ++shaded;
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
         continue;
       }
-      __m128 sum = zero;
-      for (int s = 0; s < 4; ++s) {
-        const ColorPlanes& p = planes[ids[s]];
-        const __m128 sx = _mm_add_ps(center_x, offset_x[s]);
-        const __m128 sy = _mm_add_ps(center_y, offset_y[s]);
-        __m128 linear;
-        if (p.affine) [[likely]] {
-          linear = _mm_add_ps(_mm_load_ps(p.c.data()),
-                              _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), sx),
-                                         _mm_mul_ps(_mm_load_ps(p.dy.data()), sy)));
-          linear = _mm_min_ps(_mm_max_ps(linear, zero), one);
-        } else {
-          const Eigen::Array4f color =
-              shade<false, false>(ids[s], _mm_cvtss_f32(sx), _mm_cvtss_f32(sy));
-          linear = _mm_loadu_ps(color.data());
-        }
-        sum = _mm_add_ps(sum, linear);
-      }
-      shaded += 4;
-      out[x] = pack_srgb_sse(tables, _mm_mul_ps(sum, quarter));
+      out[x] =
+          pack_srgb_sse(*srgb, gouraud_pixel(ids, static_cast<float>(x) + 0.5f, center_y, &shaded));
     }
   }
   stats.pixels_shaded += shaded;
