@@ -276,8 +276,7 @@ struct Renderer::Impl {
   void resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
   void resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
 #if defined(__SSE2__)
-  __m128 gouraud_pixel(const std::uint32_t* ids, float center_x, float center_y,
-                       std::uint64_t* shaded) const;
+  __m128 gouraud_pixel(const std::uint32_t* ids, float center_x, float center_y) const;
 #endif
   template <bool kPerPixel, bool kTextured>
   [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
@@ -291,6 +290,10 @@ struct Renderer::Impl {
                                                                int tile_y0);
 #endif
   bool use_avx512 = false;  // this frame: the CPU has AVX-512F and the options allow it
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx512f")]] void resolve_gouraud_4x_avx512(int tile_x0, int tile_y0, int x0,
+                                                            int y0, int x1, int y1, Image& target);
+#endif
 };
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
@@ -889,47 +892,31 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
 }
 
 #if defined(__SSE2__)
-// The linear colour (r, g, b, 0, clamped) of one pixel in the default case (Gouraud,
-// untextured, 4x), where shading is one affine plane per triangle. A pixel whose samples
-// all show one triangle is shaded at its centre; the samples of a pixel that several
-// triangles share are each shaded at their own position, without branches (the background
-// is one more plane, after the last triangle's), and averaged.
+// The linear colour (r, g, b, 0) of one pixel in the default case (Gouraud, untextured, 4x),
+// where shading is one affine plane per triangle: each sample is shaded from the plane of
+// the triangle it shows (the background is one more plane, after the last triangle's),
+// clamped, and the four are averaged. The same work for every pixel, so no branch on
+// whether a pixel is shared (that branch was unpredictable and cost more than the shading;
+// for one plane the mean of the samples is the centre's colour, as their offsets sum to 0).
 [[gnu::always_inline]] inline __m128 Renderer::Impl::gouraud_pixel(const std::uint32_t* ids,
-                                                                   float center_x, float center_y,
-                                                                   std::uint64_t* shaded) const {
+                                                                   float center_x,
+                                                                   float center_y) const {
   const ColorPlanes* planes = color_planes.data();
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
-  const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
-  const bool same = _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
-  if (same) {
-    if (ids[0] == background_id) return _mm_loadu_ps(background_linear.data());
-    const ColorPlanes& p = planes[ids[0]];
-    ++*shaded;
-    if (!p.affine) [[unlikely]] {
-      return _mm_loadu_ps(shade<false, false>(ids[0], center_x, center_y).data());
-    }
-    const __m128 linear =
-        _mm_add_ps(_mm_load_ps(p.c.data()),
-                   _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(center_x)),
-                              _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(center_y))));
-    return _mm_min_ps(_mm_max_ps(linear, zero), one);
-  }
-  __m128 sum = zero;
+  __m128 linear[4];
   for (int s = 0; s < 4; ++s) {
     const ColorPlanes& p = planes[ids[s]];
     const float sx = center_x + sample_fx[s], sy = center_y + sample_fy[s];
-    __m128 linear;
     if (p.affine) [[likely]] {
-      linear = _mm_add_ps(_mm_load_ps(p.c.data()),
-                          _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
-                                     _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
-      linear = _mm_min_ps(_mm_max_ps(linear, zero), one);
+      linear[s] = _mm_add_ps(_mm_load_ps(p.c.data()),
+                             _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
+                                        _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
+      linear[s] = _mm_min_ps(_mm_max_ps(linear[s], zero), one);
     } else {
-      linear = _mm_loadu_ps(shade<false, false>(ids[s], sx, sy).data());
+      linear[s] = _mm_loadu_ps(shade<false, false>(ids[s], sx, sy).data());
     }
-    sum = _mm_add_ps(sum, linear);
   }
-  *shaded += 4;
+  const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(linear[0], linear[1]), linear[2]), linear[3]);
   return _mm_mul_ps(sum, _mm_set1_ps(0.25f));
 }
 #endif
@@ -937,7 +924,7 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
 void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
                                         Image& target) {
 #if defined(__SSE2__)
-  std::uint64_t shaded = 0;
+  std::uint64_t drawn = 0;
   for (int y = y0; y <= y1; ++y) {
     auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
     const std::uint32_t* ids =
@@ -949,15 +936,93 @@ void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0
         out[x] = background;
         continue;
       }
-      out[x] =
-          pack_srgb_sse(*srgb, gouraud_pixel(ids, static_cast<float>(x) + 0.5f, center_y, &shaded));
+      out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, static_cast<float>(x) + 0.5f, center_y));
+      ++drawn;
     }
   }
-  stats.pixels_shaded += shaded;
+  stats.pixels_shaded += drawn;
 #else
   resolve_rect<4, false, false>(tile_x0, tile_y0, x0, y0, x1, y1, target);
 #endif
 }
+
+#if defined(FAPX_RASTER_AVX512)
+// GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_ps(), which its own
+// -Wmaybe-uninitialized then reports (a false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace {
+
+// Four aligned 4-float vectors as the four 128-bit lanes of one.
+[[gnu::target("avx512f"), gnu::always_inline]] inline __m512 four_lanes(const float* a,
+                                                                        const float* b,
+                                                                        const float* c,
+                                                                        const float* d) {
+  __m512 v = _mm512_castps128_ps512(_mm_load_ps(a));
+  v = _mm512_insertf32x4(v, _mm_load_ps(b), 1);
+  v = _mm512_insertf32x4(v, _mm_load_ps(c), 2);
+  return _mm512_insertf32x4(v, _mm_load_ps(d), 3);
+}
+
+}  // namespace
+
+// resolve_gouraud_4x with AVX-512: the four samples' planes of a pixel in one vector each.
+// The same arithmetic in the same order as gouraud_pixel: the same bytes.
+[[gnu::target("avx512f")]] void Renderer::Impl::resolve_gouraud_4x_avx512(int tile_x0, int tile_y0,
+                                                                          int x0, int y0, int x1,
+                                                                          int y1, Image& target) {
+  const ColorPlanes* planes = color_planes.data();
+  const __m512 lane_x = _mm512_setr_ps(sample_fx[0], sample_fx[0], sample_fx[0], sample_fx[0],
+                                       sample_fx[1], sample_fx[1], sample_fx[1], sample_fx[1],
+                                       sample_fx[2], sample_fx[2], sample_fx[2], sample_fx[2],
+                                       sample_fx[3], sample_fx[3], sample_fx[3], sample_fx[3]);
+  const __m512 lane_y = _mm512_setr_ps(sample_fy[0], sample_fy[0], sample_fy[0], sample_fy[0],
+                                       sample_fy[1], sample_fy[1], sample_fy[1], sample_fy[1],
+                                       sample_fy[2], sample_fy[2], sample_fy[2], sample_fy[2],
+                                       sample_fy[3], sample_fy[3], sample_fy[3], sample_fy[3]);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m128 quarter = _mm_set1_ps(0.25f);
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    const __m512 sample_y = _mm512_add_ps(_mm512_set1_ps(center_y), lane_y);
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
+        continue;
+      }
+      ++drawn;
+      const float center_x = static_cast<float>(x) + 0.5f;
+      const ColorPlanes& p0 = planes[ids[0]];
+      const ColorPlanes& p1 = planes[ids[1]];
+      const ColorPlanes& p2 = planes[ids[2]];
+      const ColorPlanes& p3 = planes[ids[3]];
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, center_x, center_y));
+        continue;
+      }
+      const __m512 sample_x = _mm512_add_ps(_mm512_set1_ps(center_x), lane_x);
+      const __m512 c = four_lanes(p0.c.data(), p1.c.data(), p2.c.data(), p3.c.data());
+      const __m512 dx = four_lanes(p0.dx.data(), p1.dx.data(), p2.dx.data(), p3.dx.data());
+      const __m512 dy = four_lanes(p0.dy.data(), p1.dy.data(), p2.dy.data(), p3.dy.data());
+      __m512 linear =
+          _mm512_add_ps(c, _mm512_add_ps(_mm512_mul_ps(dx, sample_x), _mm512_mul_ps(dy, sample_y)));
+      linear = _mm512_min_ps(_mm512_max_ps(linear, zero), one);
+      const __m128 sum = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm512_castps512_ps128(linear), _mm512_extractf32x4_ps(linear, 1)),
+                     _mm512_extractf32x4_ps(linear, 2)),
+          _mm512_extractf32x4_ps(linear, 3));
+      out[x] = pack_srgb_sse(*srgb, _mm_mul_ps(sum, quarter));
+    }
+  }
+  stats.pixels_shaded += drawn;
+}
+#pragma GCC diagnostic pop
+#endif
 
 void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
   const int x0 = tile_x * kTile, y0 = tile_y * kTile;
@@ -1075,6 +1140,11 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
         {{&Impl::resolve_gouraud_4x, &Impl::resolve_rect<4, false, true>},
          {&Impl::resolve_rect<4, true, false>, &Impl::resolve_rect<4, true, true>}}};
     r.resolve = kResolve[r.samples == 4][r.per_pixel][r.textured];
+#if defined(FAPX_RASTER_AVX512)
+    if (r.resolve == &Impl::resolve_gouraud_4x && r.use_avx512) {
+      r.resolve = &Impl::resolve_gouraud_4x_avx512;
+    }
+#endif
   }
   if (target.width != r.width || target.height != r.height) target = Image(r.width, r.height);
   r.bins.resize(static_cast<size_t>(r.tiles_x) * r.tiles_y);
