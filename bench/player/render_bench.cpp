@@ -1,5 +1,5 @@
 // Benchmark: one 1280x720 frame (deform + normals + render) on one core. Prints ms per
-// frame, triangles per second and shaded pixels per second.
+// frame, triangles per second and drawn pixels per second.
 //   render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] [--mesh sphere]
 #include <algorithm>
 #include <chrono>
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   std::printf("  triangles/s (rasterised, CPU time): %.3g (%.0f per frame)\n",
               static_cast<double>(triangles) / (cpu_total / 1000.0),
               static_cast<double>(triangles) / frames);
-  std::printf("  pixels/s (shaded, CPU time): %.3g (%.0f per frame)\n",
+  std::printf("  pixels/s (drawn, CPU time): %.3g (%.0f per frame)\n",
               static_cast<double>(pixels) / (cpu_total / 1000.0),
               static_cast<double>(pixels) / frames);
   std::printf("  output pixels/s: %.3g\n",

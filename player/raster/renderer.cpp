@@ -417,7 +417,7 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
   std::array<int, 3> order = {0, 1, 2};
   if (area < 0) std::swap(order[1], order[2]);  // make the rasteriser's area positive
 
-  Setup setup;
+  Setup& setup = setups.emplace_back();  // built in place (it is large)
   setup.back_facing = back_facing;
   std::array<std::int64_t, 3> x, y;
   std::array<Eigen::Vector2f, 3> p;
@@ -438,7 +438,10 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
   setup.min_y = static_cast<int>(std::max<std::int64_t>(0, min_fy >> kSubpixelBits));
   setup.max_x = static_cast<int>(std::min<std::int64_t>(width - 1, max_fx >> kSubpixelBits));
   setup.max_y = static_cast<int>(std::min<std::int64_t>(height - 1, max_fy >> kSubpixelBits));
-  if (setup.min_x > setup.max_x || setup.min_y > setup.max_y) return;
+  if (setup.min_x > setup.max_x || setup.min_y > setup.max_y) {
+    setups.pop_back();
+    return;
+  }
 
   for (int k = 0; k < 3; ++k) {
     const int j = (k + 1) % 3;
@@ -462,13 +465,13 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
   const float inv_det = static_cast<float>(kSubpixel) * static_cast<float>(kSubpixel) /
                         static_cast<float>(area < 0 ? -area : area);
   setup.depth = make_plane(p, z, inv_det);
-  setup.inv_w = make_plane(p, q, inv_det);
   // Gouraud, untextured, 4x and small: the colour is affine in screen space (as in
   // fixed-function Gouraud hardware); the face's triangles are a few pixels wide, where the
   // difference from perspective-correct is far below one 8-bit level.
   ColorPlanes planes{};
   planes.affine = !per_pixel && !textured && samples == 4 && setup.fits_32_bits;
   if (!planes.affine) {  // an affine colour needs no barycentrics
+    setup.inv_w = make_plane(p, q, inv_det);
     setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
     setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
   }
@@ -489,7 +492,7 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
                      v.weights[2] * source[indices[2]][a];
     }
   }
-  for (int a = 0; a < attribute_count; ++a) {
+  for (int a = 0; a < attribute_count && !planes.affine; ++a) {
     setup.attr0[a] = values[0][a];
     setup.attr_d1[a] = values[1][a] - values[0][a];
     setup.attr_d2[a] = values[2][a] - values[0][a];
@@ -506,8 +509,7 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
     }
   }
 
-  const auto index = static_cast<std::uint32_t>(setups.size());
-  setups.push_back(setup);
+  const auto index = static_cast<std::uint32_t>(setups.size() - 1);
   color_planes.push_back(planes);
   for (int ty = setup.min_y / kTile; ty <= setup.max_y / kTile; ++ty) {
     for (int tx = setup.min_x / kTile; tx <= setup.max_x / kTile; ++tx) {
@@ -835,14 +837,14 @@ inline std::uint32_t pack_linear(const SrgbTables& tables, const Eigen::Array4f&
 
 }  // namespace
 
-// Shading happens here, once per pixel for the triangle that covers all of its samples (at
-// the centre, inside the triangle as the samples surround it), else once per triangle seen
-// in the pixel, at the first sample where it was seen; those colours are averaged per
-// sample in linear light.
+// The resolve of every case but the default one (resolve_gouraud_4x): shading happens here,
+// once per pixel for the triangle that covers all of its samples (at the centre, inside the
+// triangle as the samples surround it), else once per triangle seen in the pixel, at the
+// first sample where it was seen; those colours are averaged per sample in linear light.
 template <int kSamples, bool kPerPixel, bool kTextured>
 void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
                                   Image& target) {
-  std::uint64_t shaded = 0;
+  std::uint64_t drawn = 0;
   for (int y = y0; y <= y1; ++y) {
     auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
     const std::uint32_t* ids =
@@ -865,7 +867,7 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
           out[x] = background;
         } else {
           out[x] = pack_linear(*srgb, shade<kPerPixel, kTextured>(ids[0], center_x, center_y));
-          ++shaded;
+          ++drawn;
         }
         continue;
       }
@@ -881,14 +883,14 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
         } else {
           colors[s] =
               shade<kPerPixel, kTextured>(ids[s], center_x + sample_fx[s], center_y + sample_fy[s]);
-          ++shaded;
         }
         sum += colors[s];
       }
       out[x] = pack_linear(*srgb, sum * (1.0f / kSamples));
+      ++drawn;
     }
   }
-  stats.pixels_shaded += shaded;
+  stats.pixels_shaded += drawn;
 }
 
 #if defined(__SSE2__)

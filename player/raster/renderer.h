@@ -2,8 +2,9 @@
 //
 // Pipeline: vertex stage (model -> clip space, per-vertex lighting) -> clipping in clip space
 // (near, far and a guard band) -> triangle setup (fixed-point edge functions, top-left fill
-// rule, attribute planes) -> binning into 32x32 tiles -> per tile: multisampled coverage and
-// depth test, shading once per pixel, resolve into the image. No GPU API, no globals.
+// rule, attribute planes) -> binning into 64x64 tiles -> per tile: multisampled coverage and
+// depth test into a buffer of depth and triangle index per sample, then the resolve shades
+// what is visible into the image. No GPU API, no globals.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,7 +49,8 @@ struct RenderOptions {
 struct RenderStats {
   std::uint64_t triangles_submitted = 0;
   std::uint64_t triangles_rasterised = 0;  // after culling and clipping (clipped pieces count)
-  std::uint64_t pixels_shaded = 0;         // shading runs (once per pixel per triangle)
+  std::uint64_t pixels_shaded = 0;         // pixels drawn (not background), each shaded once
+                                           // (the default case shades each of its samples)
 };
 
 // View and projection matrices (right-handed view, camera looks along -z; depth 0 at the
