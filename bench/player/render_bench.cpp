@@ -1,6 +1,7 @@
 // Benchmark: one 1280x720 frame (deform + normals + render) on one core. Prints ms per
 // frame, triangles per second and drawn pixels per second.
 //   render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] [--mesh sphere]
+//                [--png LAST.png]  (writes the last frame, to compare renderers' images)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 
 #include "core/frame.h"
 #include "player/face/face.h"
+#include "player/image.h"
 #include "player/mesh.h"
 #include "player/playback/scene.h"
 #include "player/raster/renderer.h"
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
   int frames = 200, width = 1280, height = 720, samples = 4;
   fapx::Shading shading = fapx::Shading::kPerVertex;
   bool sphere = false;
+  std::string png_path;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc)
@@ -88,10 +91,12 @@ int main(int argc, char** argv) {
       shading = fapx::Shading::kPerPixel;
     else if (arg == "--mesh" && i + 1 < argc)
       sphere = std::string(argv[++i]) == "sphere";
+    else if (arg == "--png" && i + 1 < argc)
+      png_path = argv[++i];
     else {
       std::fprintf(stderr,
                    "usage: render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] "
-                   "[--mesh face|sphere]\n");
+                   "[--mesh face|sphere] [--png LAST.png]\n");
       return 2;
     }
   }
@@ -161,5 +166,6 @@ int main(int argc, char** argv) {
               static_cast<double>(pixels) / frames);
   std::printf("  output pixels/s: %.3g\n",
               static_cast<double>(width) * height * frames / (cpu_total / 1000.0));
+  if (!png_path.empty()) fapx::write_png(png_path, image);
   return 0;
 }
