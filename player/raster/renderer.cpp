@@ -54,6 +54,9 @@ struct ScreenVertex {
 
 // A triangle ready to rasterise.
 struct Setup {
+  // Left uninitialised (it is large and built in place per triangle): the setup writes
+  // every field that the triangle's paths read.
+  Setup() {}  // NOLINT(modernize-use-equals-default): = default would zero it in emplace_back
   // Edge functions E(x, y) = a x + b y + c in 1/256 pixel units; inside when all >= 0
   // (the top-left rule is folded into c).
   std::array<std::int64_t, 3> a, b, c;
