@@ -2,6 +2,7 @@
 // frame, triangles per second and drawn pixels per second.
 //   render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] [--mesh sphere]
 //                [--png LAST.png]  (writes the last frame, to compare renderers' images)
+//                [--no-avx512]     (the SSE2 loops, as on a CPU without AVX-512F)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -72,6 +73,21 @@ fapx::FapFrame moving_frame(int f) {
   return frame;
 }
 
+// FaceScene's framing of the default face: the neutral mesh without what lies well below
+// the chin (feature point 2.1).
+fapx::Mesh head_without_neck(const fapx::Face& face) {
+  fapx::Mesh framing;
+  const fapx::Mesh& neutral = face.neutral();
+  const Eigen::Vector3f chin = face.feature_points().at("2.1");
+  float top = chin.y();
+  for (const Eigen::Vector3f& p : neutral.positions) top = std::max(top, p.y());
+  const float floor = chin.y() - 0.08f * (top - chin.y());
+  for (const Eigen::Vector3f& p : neutral.positions) {
+    if (p.y() >= floor) framing.positions.push_back(p);
+  }
+  return framing;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -79,6 +95,7 @@ int main(int argc, char** argv) {
   fapx::Shading shading = fapx::Shading::kPerVertex;
   bool sphere = false;
   std::string png_path;
+  bool no_avx512 = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc)
@@ -93,10 +110,12 @@ int main(int argc, char** argv) {
       sphere = std::string(argv[++i]) == "sphere";
     else if (arg == "--png" && i + 1 < argc)
       png_path = argv[++i];
+    else if (arg == "--no-avx512")
+      no_avx512 = true;
     else {
       std::fprintf(stderr,
                    "usage: render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] "
-                   "[--mesh face|sphere] [--png LAST.png]\n");
+                   "[--mesh face|sphere] [--png LAST.png] [--no-avx512]\n");
       return 2;
     }
   }
@@ -115,10 +134,39 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "render_bench: --per-pixel works with --mesh sphere only\n");
     return 2;
   }
+  options.allow_avx512 = !no_avx512;
   fapx::Renderer renderer;
   fapx::Image image;
+  // --no-avx512 on the face: FaceScene has no such option, so the frame is drawn here the
+  // way FaceScene draws it (checked below: the same bytes as FaceScene with AVX-512 on).
+  std::unique_ptr<fapx::Face> face;
+  fapx::Mesh face_mesh, framing;
+  if (scene && no_avx512) {
+    face = fapx::make_default_face();
+    face_mesh = face->neutral();
+    framing = head_without_neck(*face);
+  }
+  auto draw_face_here = [&](int f, const fapx::RenderOptions& face_options, fapx::Image& out) {
+    face->deform(moving_frame(f), face_mesh);
+    const fapx::Camera camera =
+        fapx::frame_mesh(framing, static_cast<float>(width) / static_cast<float>(height), 1.08f);
+    renderer.render(face_mesh, camera, face_options, out);
+  };
+  if (face) {
+    fapx::RenderOptions wide = options;
+    wide.allow_avx512 = true;
+    fapx::Image ours, theirs;
+    draw_face_here(0, wide, ours);
+    scene->render(moving_frame(0), width, height, theirs);
+    if (ours.rgba != theirs.rgba) {
+      std::fprintf(stderr, "render_bench: the bench's face drawing differs from FaceScene's\n");
+      return 1;
+    }
+  }
   auto draw = [&](int f) {
-    if (scene)
+    if (face)
+      draw_face_here(f, options, image);
+    else if (scene)
       scene->render(moving_frame(f), width, height, image);
     else
       renderer.render(mesh, fapx::Camera{}, options, image);
@@ -147,9 +195,10 @@ int main(int argc, char** argv) {
   double total = 0;
   for (const double t : times) total += t;
   const double mean = total / static_cast<double>(frames);
-  std::printf("render_bench: %s, %zu triangles, %dx%d, %d spp, %s shading, %d frames\n", what,
+  std::printf("render_bench: %s, %zu triangles, %dx%d, %d spp, %s shading, %d frames%s\n", what,
               triangle_count, width, height, samples,
-              shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames);
+              shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames,
+              no_avx512 ? ", SSE2 loops (--no-avx512)" : "");
   const double cpu_mean = cpu_total / frames;
   std::printf("  ms/frame (CPU time of this thread, deform + normals + render): %.3f\n", cpu_mean);
   // On a shared machine a busy sibling hardware thread slows some frames: the median and
