@@ -2,7 +2,8 @@
 // frame, triangles per second and drawn pixels per second.
 //   render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] [--mesh sphere]
 //                [--png LAST.png]  (writes the last frame, to compare renderers' images)
-//                [--no-avx512]     (the SSE2 loops, as on a CPU without AVX-512F)
+//                [--simd sse2|avx2|avx512]  (the widest vector loops allowed; default the
+//                CPU's widest)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -95,7 +96,7 @@ int main(int argc, char** argv) {
   fapx::Shading shading = fapx::Shading::kPerVertex;
   bool sphere = false;
   std::string png_path;
-  bool no_avx512 = false;
+  fapx::Simd max_simd = fapx::Simd::kAvx512;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc)
@@ -110,12 +111,15 @@ int main(int argc, char** argv) {
       sphere = std::string(argv[++i]) == "sphere";
     else if (arg == "--png" && i + 1 < argc)
       png_path = argv[++i];
-    else if (arg == "--no-avx512")
-      no_avx512 = true;
-    else {
+    else if (arg == "--simd" && i + 1 < argc) {
+      const std::string level = argv[++i];
+      max_simd = level == "sse2"   ? fapx::Simd::kSse2
+                 : level == "avx2" ? fapx::Simd::kAvx2
+                                   : fapx::Simd::kAvx512;
+    } else {
       std::fprintf(stderr,
                    "usage: render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] "
-                   "[--mesh face|sphere] [--png LAST.png] [--no-avx512]\n");
+                   "[--mesh face|sphere] [--png LAST.png] [--simd sse2|avx2|avx512]\n");
       return 2;
     }
   }
@@ -134,14 +138,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "render_bench: --per-pixel works with --mesh sphere only\n");
     return 2;
   }
-  options.allow_avx512 = !no_avx512;
+  options.max_simd = max_simd;
+  const bool narrower = max_simd != fapx::Simd::kAvx512;
   fapx::Renderer renderer;
   fapx::Image image;
-  // --no-avx512 on the face: FaceScene has no such option, so the frame is drawn here the
-  // way FaceScene draws it (checked below: the same bytes as FaceScene with AVX-512 on).
+  // --simd on the face: FaceScene has no such option, so the frame is drawn here the way
+  // FaceScene draws it (checked below: the same bytes as FaceScene).
   std::unique_ptr<fapx::Face> face;
   fapx::Mesh face_mesh, framing;
-  if (scene && no_avx512) {
+  if (scene && narrower) {
     face = fapx::make_default_face();
     face_mesh = face->neutral();
     framing = head_without_neck(*face);
@@ -154,7 +159,7 @@ int main(int argc, char** argv) {
   };
   if (face) {
     fapx::RenderOptions wide = options;
-    wide.allow_avx512 = true;
+    wide.max_simd = fapx::Simd::kAvx512;
     fapx::Image ours, theirs;
     draw_face_here(0, wide, ours);
     scene->render(moving_frame(0), width, height, theirs);
@@ -198,7 +203,9 @@ int main(int argc, char** argv) {
   std::printf("render_bench: %s, %zu triangles, %dx%d, %d spp, %s shading, %d frames%s\n", what,
               triangle_count, width, height, samples,
               shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames,
-              no_avx512 ? ", SSE2 loops (--no-avx512)" : "");
+              max_simd == fapx::Simd::kSse2   ? ", at most SSE2 (--simd sse2)"
+              : max_simd == fapx::Simd::kAvx2 ? ", at most AVX2 (--simd avx2)"
+                                              : "");
   const double cpu_mean = cpu_total / frames;
   std::printf("  ms/frame (CPU time of this thread, deform + normals + render): %.3f\n", cpu_mean);
   // On a shared machine a busy sibling hardware thread slows some frames: the median and

@@ -237,8 +237,9 @@ struct Renderer::Impl {
   std::vector<std::vector<std::uint32_t>> bins;
   // One tile's samples: depth and the triangle that won the depth test (shaded in the
   // resolve, so a hidden triangle costs no shading).
-  alignas(16) std::array<float, kTile * kTile * kMaxSamples> tile_depth;
-  alignas(16) std::array<std::uint32_t, kTile * kTile * kMaxSamples> tile_id;
+  // One pixel of padding: the AVX2 loop's last vector may reach a pixel past a tile row.
+  alignas(16) std::array<float, (kTile * kTile + 1) * kMaxSamples> tile_depth;
+  alignas(16) std::array<std::uint32_t, (kTile * kTile + 1) * kMaxSamples> tile_id;
 
   // Frame constants.
   int width = 0, height = 0, samples = 1, tiles_x = 0, tiles_y = 0, attribute_count = 0;
@@ -292,7 +293,11 @@ struct Renderer::Impl {
                                                                int x1, int y1, int tile_x0,
                                                                int tile_y0);
 #endif
-  bool use_avx512 = false;  // this frame: the CPU has AVX-512F and the options allow it
+  Simd simd = Simd::kSse2;  // this frame: the widest the CPU has and the options allow
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx2")]] void raster_small_triangle_avx2(std::uint32_t index, int x0, int y0,
+                                                          int x1, int y1, int tile_x0, int tile_y0);
+#endif
 #if defined(FAPX_RASTER_AVX512)
   [[gnu::target("avx512f")]] void resolve_gouraud_4x_avx512(int tile_x0, int tile_y0, int x0,
                                                             int y0, int x1, int y1, Image& target);
@@ -752,6 +757,83 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
 }
 #endif
 
+#if defined(FAPX_RASTER_AVX512)
+// The AVX-512 loop's method with AVX2 (CPUs without AVX-512): two pixels (8 samples) per
+// vector; without mask registers the passing samples are blended into what the buffers
+// held, and the lanes past the box write back their old values.
+[[gnu::target("avx2")]] void Renderer::Impl::raster_small_triangle_avx2(std::uint32_t index, int x0,
+                                                                        int y0, int x1, int y1,
+                                                                        int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
+  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
+  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
+  // Lane 4 p + s: sample s of pixel p of the two.
+  alignas(32) std::array<std::int32_t, 8> lane_x, lane_y;
+  alignas(32) std::array<float, 8> lane_fx, lane_fy;
+  for (int p = 0; p < 2; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
+      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
+      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
+      lane_fy[4 * p + s] = sample_fy[s];
+    }
+  }
+  const __m256i lanes_x = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_x.data()));
+  const __m256i lanes_y = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_y.data()));
+  std::array<std::int32_t, 3> row, step_y;
+  __m256i edge_lanes[3], chunk_step[3];
+  for (int k = 0; k < 3; ++k) {
+    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
+    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
+    edge_lanes[k] = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
+        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
+    chunk_step[k] = _mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 2 * kSubpixel));
+  }
+  const __m256 depth_lanes =
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(setup.depth[1]), _mm256_load_ps(lane_fx.data())),
+                    _mm256_mul_ps(_mm256_set1_ps(setup.depth[2]), _mm256_load_ps(lane_fy.data())));
+  const __m256 depth_chunk_step = _mm256_set1_ps(2.0f * setup.depth[1]);
+  const __m256i minus_one = _mm256_set1_epi32(-1);
+  const __m256i id = _mm256_set1_epi32(static_cast<std::int32_t>(index));
+  const int chunks = (x1 - x0 + 2) / 2;
+  // An odd box width: the last vector's second pixel lies outside the box.
+  const __m256i last_valid =
+      (x1 - x0) % 2 == 0 ? _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0) : _mm256_set1_epi32(-1);
+  const float first_x = static_cast<float>(x0) + 0.5f;
+  for (int py = y0; py <= y1; ++py) {
+    const float center_y = static_cast<float>(py) + 0.5f;
+    __m256i edge[3];
+    for (int k = 0; k < 3; ++k) {
+      edge[k] = _mm256_add_epi32(_mm256_set1_epi32(row[k]), edge_lanes[k]);
+    }
+    __m256 depth = _mm256_add_ps(
+        _mm256_set1_ps(setup.depth[0] + setup.depth[2] * center_y + setup.depth[1] * first_x),
+        depth_lanes);
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (x0 - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    for (int c = 0; c < chunks; ++c, depth_out += 8, id_out += 8) {
+      __m256i inside = c + 1 < chunks ? minus_one : last_valid;
+      for (int k = 0; k < 3; ++k) {
+        inside = _mm256_and_si256(inside, _mm256_cmpgt_epi32(edge[k], minus_one));
+      }
+      const __m256 old_depth = _mm256_loadu_ps(depth_out);
+      const __m256 pass =
+          _mm256_and_ps(_mm256_castsi256_ps(inside), _mm256_cmp_ps(depth, old_depth, _CMP_LT_OQ));
+      _mm256_storeu_ps(depth_out, _mm256_blendv_ps(old_depth, depth, pass));
+      const __m256i old_id = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(id_out));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(id_out),
+                          _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(old_id),
+                                                               _mm256_castsi256_ps(id), pass)));
+      for (int k = 0; k < 3; ++k) edge[k] = _mm256_add_epi32(edge[k], chunk_step[k]);
+      depth = _mm256_add_ps(depth, depth_chunk_step);
+    }
+    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+  }
+}
+#endif
+
 template <int kSamples>
 void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1,
                                      int tile_x0, int tile_y0) {
@@ -760,8 +842,12 @@ void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1
   if constexpr (kSamples == 4) {
     if (setup.fits_32_bits) {
 #if defined(FAPX_RASTER_AVX512)
-      if (use_avx512) {
+      if (simd == Simd::kAvx512) {
         raster_small_triangle_avx512(index, x0, y0, x1, y1, tile_x0, tile_y0);
+        return;
+      }
+      if (simd == Simd::kAvx2) {
+        raster_small_triangle_avx2(index, x0, y0, x1, y1, tile_x0, tile_y0);
         return;
       }
 #endif
@@ -1116,8 +1202,10 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
   r.srgb = &srgb_tables();
   r.cull_back_faces = options.cull_back_faces;
 #if defined(FAPX_RASTER_AVX512)
-  static const bool cpu_has_avx512 = __builtin_cpu_supports("avx512f");
-  r.use_avx512 = cpu_has_avx512 && options.allow_avx512;
+  static const Simd cpu_simd = __builtin_cpu_supports("avx512f") ? Simd::kAvx512
+                               : __builtin_cpu_supports("avx2")  ? Simd::kAvx2
+                                                                 : Simd::kSse2;
+  r.simd = std::min(cpu_simd, options.max_simd);
 #endif
   r.background = pack_srgb(*r.srgb, options.background);
   r.background_linear =
@@ -1146,7 +1234,7 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
          {&Impl::resolve_rect<4, true, false>, &Impl::resolve_rect<4, true, true>}}};
     r.resolve = kResolve[r.samples == 4][r.per_pixel][r.textured];
 #if defined(FAPX_RASTER_AVX512)
-    if (r.resolve == &Impl::resolve_gouraud_4x && r.use_avx512) {
+    if (r.resolve == &Impl::resolve_gouraud_4x && r.simd == Simd::kAvx512) {
       r.resolve = &Impl::resolve_gouraud_4x_avx512;
     }
 #endif

@@ -410,15 +410,10 @@ TEST(Rasteriser, ScalarAndSimdPathsCoverTheSameSamples) {
   EXPECT_GT(partial, 100);
 }
 
-// Small triangles take an AVX-512 loop where the CPU has it, else the SSE2 loop: overlapping
-// triangles at distinct depths, at an odd size (rows end inside a vector of four pixels),
-// must give the same image either way.
-TEST(Rasteriser, Avx512AndSse2PathsGiveTheSameImage) {
-#if defined(__x86_64__) && defined(__GNUC__)
-  if (!__builtin_cpu_supports("avx512f")) GTEST_SKIP() << "this CPU has no AVX-512F";
-#else
-  GTEST_SKIP() << "no AVX-512 path on this platform";
-#endif
+// Small triangles take an AVX-512 or AVX2 loop where the CPU has it, else the SSE2 loop:
+// overlapping triangles at distinct depths, at an odd size (rows end inside a vector), must
+// give the same image each way.
+TEST(Rasteriser, VectorLoopsOfEveryWidthGiveTheSameImage) {
   constexpr int kW = 97, kH = 61;
   std::mt19937 random(11);
   std::uniform_real_distribution<float> x(-4.0f, kW + 4.0f), y(-4.0f, kH + 4.0f), size(1.0f, 9.0f);
@@ -437,15 +432,27 @@ TEST(Rasteriser, Avx512AndSse2PathsGiveTheSameImage) {
   }
   RenderOptions options = flat_options(kW, kH, 4);
   options.ambient = 0.6f;  // with some diffuse, so the colour is not flat
-  const Image wide = render(mesh, Camera{}, options);
-  options.allow_avx512 = false;
+  options.max_simd = Simd::kSse2;
   const Image sse2 = render(mesh, Camera{}, options);
-  EXPECT_EQ(wide.rgba, sse2.rgba);
   int drawn = 0;
   for (int py = 0; py < kH; ++py) {
-    for (int px = 0; px < kW; ++px) drawn += !is_background(wide, px, py);
+    for (int px = 0; px < kW; ++px) drawn += !is_background(sse2, px, py);
   }
   EXPECT_GT(drawn, kW * kH / 2);
+  int compared = 0;
+#if defined(__x86_64__) && defined(__GNUC__)
+  const bool has_avx2 = __builtin_cpu_supports("avx2"),
+             has_avx512 = __builtin_cpu_supports("avx512f");
+  for (const auto& [simd, present] :
+       {std::pair{Simd::kAvx2, has_avx2}, std::pair{Simd::kAvx512, has_avx512}}) {
+    if (!present) continue;
+    options.max_simd = simd;
+    EXPECT_EQ(render(mesh, Camera{}, options).rgba, sse2.rgba)
+        << (simd == Simd::kAvx2 ? "AVX2" : "AVX-512");
+    ++compared;
+  }
+#endif
+  if (compared == 0) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512F: nothing to compare";
 }
 
 TEST(Rasteriser, ReusedRendererGivesTheSameImage) {
