@@ -295,6 +295,8 @@ struct Renderer::Impl {
 #endif
   Simd simd = Simd::kSse2;  // this frame: the widest the CPU has and the options allow
 #if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx2")]] void resolve_gouraud_4x_avx2(int tile_x0, int tile_y0, int x0, int y0,
+                                                       int x1, int y1, Image& target);
   [[gnu::target("avx2")]] void raster_small_triangle_avx2(std::uint32_t index, int x0, int y0,
                                                           int x1, int y1, int tile_x0, int tile_y0);
 #endif
@@ -1112,6 +1114,78 @@ namespace {
   }
   stats.pixels_shaded += drawn;
 }
+
+namespace {
+
+// Two aligned 4-float vectors as the two 128-bit lanes of one.
+[[gnu::target("avx2"), gnu::always_inline]] inline __m256 two_lanes(const float* a,
+                                                                    const float* b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(a)), _mm_load_ps(b), 1);
+}
+
+}  // namespace
+
+// The same with AVX2: samples 0 and 1, and 2 and 3, of a pixel in one vector each.
+[[gnu::target("avx2")]] void Renderer::Impl::resolve_gouraud_4x_avx2(int tile_x0, int tile_y0,
+                                                                     int x0, int y0, int x1, int y1,
+                                                                     Image& target) {
+  const ColorPlanes* planes = color_planes.data();
+  const __m256 lane_x01 = _mm256_setr_ps(sample_fx[0], sample_fx[0], sample_fx[0], sample_fx[0],
+                                         sample_fx[1], sample_fx[1], sample_fx[1], sample_fx[1]);
+  const __m256 lane_x23 = _mm256_setr_ps(sample_fx[2], sample_fx[2], sample_fx[2], sample_fx[2],
+                                         sample_fx[3], sample_fx[3], sample_fx[3], sample_fx[3]);
+  const __m256 lane_y01 = _mm256_setr_ps(sample_fy[0], sample_fy[0], sample_fy[0], sample_fy[0],
+                                         sample_fy[1], sample_fy[1], sample_fy[1], sample_fy[1]);
+  const __m256 lane_y23 = _mm256_setr_ps(sample_fy[2], sample_fy[2], sample_fy[2], sample_fy[2],
+                                         sample_fy[3], sample_fy[3], sample_fy[3], sample_fy[3]);
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m128 quarter = _mm_set1_ps(0.25f);
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    const __m256 sample_y01 = _mm256_add_ps(_mm256_set1_ps(center_y), lane_y01);
+    const __m256 sample_y23 = _mm256_add_ps(_mm256_set1_ps(center_y), lane_y23);
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
+        continue;
+      }
+      ++drawn;
+      const float center_x = static_cast<float>(x) + 0.5f;
+      const ColorPlanes& p0 = planes[ids[0]];
+      const ColorPlanes& p1 = planes[ids[1]];
+      const ColorPlanes& p2 = planes[ids[2]];
+      const ColorPlanes& p3 = planes[ids[3]];
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, center_x, center_y));
+        continue;
+      }
+      const __m256 cx = _mm256_set1_ps(center_x);
+      __m256 l01 = _mm256_add_ps(
+          two_lanes(p0.c.data(), p1.c.data()),
+          _mm256_add_ps(
+              _mm256_mul_ps(two_lanes(p0.dx.data(), p1.dx.data()), _mm256_add_ps(cx, lane_x01)),
+              _mm256_mul_ps(two_lanes(p0.dy.data(), p1.dy.data()), sample_y01)));
+      __m256 l23 = _mm256_add_ps(
+          two_lanes(p2.c.data(), p3.c.data()),
+          _mm256_add_ps(
+              _mm256_mul_ps(two_lanes(p2.dx.data(), p3.dx.data()), _mm256_add_ps(cx, lane_x23)),
+              _mm256_mul_ps(two_lanes(p2.dy.data(), p3.dy.data()), sample_y23)));
+      l01 = _mm256_min_ps(_mm256_max_ps(l01, zero), one);
+      l23 = _mm256_min_ps(_mm256_max_ps(l23, zero), one);
+      const __m128 sum = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm256_castps256_ps128(l01), _mm256_extractf128_ps(l01, 1)),
+                     _mm256_castps256_ps128(l23)),
+          _mm256_extractf128_ps(l23, 1));
+      out[x] = pack_srgb_sse(*srgb, _mm_mul_ps(sum, quarter));
+    }
+  }
+  stats.pixels_shaded += drawn;
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -1236,6 +1310,8 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
 #if defined(FAPX_RASTER_AVX512)
     if (r.resolve == &Impl::resolve_gouraud_4x && r.simd == Simd::kAvx512) {
       r.resolve = &Impl::resolve_gouraud_4x_avx512;
+    } else if (r.resolve == &Impl::resolve_gouraud_4x && r.simd == Simd::kAvx2) {
+      r.resolve = &Impl::resolve_gouraud_4x_avx2;
     }
 #endif
   }
