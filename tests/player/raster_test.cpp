@@ -427,11 +427,13 @@ TEST(Rasteriser, VectorLoopsOfEveryWidthGiveTheSameImage) {
       return world_at_pixel(cx + r * std::cos(angle), cy + r * std::sin(angle), kW, kH, depth);
     };
     // Counter-clockwise on screen with y up: angles decreasing in y-down pixel space.
-    add_flat_triangle(mesh, corner(a), corner(a - 2.0f), corner(a - 4.0f),
-                      Eigen::Vector3f(unit(random), unit(random), unit(random)));
+    add_flat_triangle(mesh, corner(a), corner(a - 2.0f), corner(a - 4.0f), kWhite);
+    // A colour per vertex, so that the colour varies across each triangle.
+    for (size_t v = mesh.colors.size() - 3; v < mesh.colors.size(); ++v) {
+      mesh.colors[v] = Eigen::Vector3f(unit(random), unit(random), unit(random));
+    }
   }
   RenderOptions options = flat_options(kW, kH, 4);
-  options.ambient = 0.6f;  // with some diffuse, so the colour is not flat
   options.max_simd = Simd::kSse2;
   const Image sse2 = render(mesh, Camera{}, options);
   int drawn = 0;
