@@ -71,12 +71,14 @@ struct Setup {
   bool fits_32_bits;  // every edge value inside the box fits in an int32 (the SSE2 path)
 };
 
-// Gouraud without texture: the lit colour (specular included) of a triangle as one affine
-// plane per channel, c + dx x + dy y over pixel coordinates, lanes r, g, b, 0. Kept apart
-// from Setup so that the resolve, which shades, reads one cache line per triangle.
+// Gouraud without texture: the lit colour (specular included) of a triangle from planes
+// f = c + dx x + dy y over pixel coordinates, lanes r, g, b, q: perspective-correct, the
+// colour is (f_r, f_g, f_b) / f_q with the planes of colour / w and 1 / w; where affine, the
+// planes of the colour and f_q = 1 (no division). Kept apart from Setup so that the resolve,
+// which shades, reads one cache line per triangle.
 struct ColorPlanes {
   alignas(16) std::array<float, 4> c, dx, dy;
-  bool affine;  // false: shaded with perspective-correct barycentrics from the Setup
+  bool affine;
 };
 
 // Round to nearest (inside the guard band, so in range).
@@ -284,6 +286,8 @@ struct Renderer::Impl {
 #endif
   template <bool kPerPixel, bool kTextured>
   [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
+  template <bool kPerPixel, bool kTextured>
+  Eigen::Array4f shade_with_barycentrics(std::uint32_t index, float x, float y) const;
 #if defined(__SSE2__)
   void raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                                 int tile_y0);
@@ -475,17 +479,6 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
   const float inv_det = static_cast<float>(kSubpixel) * static_cast<float>(kSubpixel) /
                         static_cast<float>(area < 0 ? -area : area);
   setup.depth = make_plane(p, z, inv_det);
-  // Gouraud, untextured, 4x and small: the colour is affine in screen space (as in
-  // fixed-function Gouraud hardware); the face's triangles are a few pixels wide, where the
-  // difference from perspective-correct is far below one 8-bit level.
-  ColorPlanes planes{};
-  planes.affine = !per_pixel && !textured && samples == 4 && setup.fits_32_bits;
-  if (!planes.affine) {  // an affine colour needs no barycentrics
-    setup.inv_w = make_plane(p, q, inv_det);
-    setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
-    setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
-  }
-
   // Attributes at the three (reordered) vertices, from the original triangle's vertices.
   const auto& indices = mesh.triangles[triangle];
   const bool use_back = back_facing && !vertex_attributes_back.empty();
@@ -502,20 +495,44 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
                      v.weights[2] * source[indices[2]][a];
     }
   }
-  for (int a = 0; a < attribute_count && !planes.affine; ++a) {
-    setup.attr0[a] = values[0][a];
-    setup.attr_d1[a] = values[1][a] - values[0][a];
-    setup.attr_d2[a] = values[2][a] - values[0][a];
-  }
-  if (planes.affine) {
+
+  // Gouraud, untextured: the lit colour (specular included) at the vertices, shaded from
+  // ColorPlanes. If 1/w varies across the triangle by a fraction e of itself,
+  // perspective-correct and affine interpolation differ by at most about e times the
+  // colour's change across it; where that is below 2^-9 (under one 8-bit level but near
+  // black) the colour is one affine plane in screen space, which needs no division (as in
+  // fixed-function Gouraud hardware): most of the face's small triangles.
+  ColorPlanes planes{};
+  const bool gouraud = !per_pixel && !textured;
+  if (gouraud) {
+    std::array<std::array<float, 3>, 3> lit;
+    float change = 0;
     for (int c = 0; c < 3; ++c) {
-      const std::array<float, 3> plane = make_plane(
-          p,
-          {values[0][c] + values[0][3], values[1][c] + values[1][3], values[2][c] + values[2][3]},
-          inv_det);
+      for (int i = 0; i < 3; ++i) lit[c][i] = values[i][c] + values[i][3];
+      change = std::max(change, std::max({lit[c][0], lit[c][1], lit[c][2]}) -
+                                    std::min({lit[c][0], lit[c][1], lit[c][2]}));
+    }
+    const float q_min = std::min({q[0], q[1], q[2]}), q_max = std::max({q[0], q[1], q[2]});
+    planes.affine = (q_max - q_min) * change <= q_min * (1.0f / 512.0f);
+    for (int c = 0; c < 4; ++c) {
+      std::array<float, 3> f = c < 3 ? lit[c] : std::array<float, 3>{1.0f, 1.0f, 1.0f};
+      if (!planes.affine) {
+        for (int i = 0; i < 3; ++i) f[i] *= q[i];
+      }
+      const std::array<float, 3> plane = make_plane(p, f, inv_det);
       planes.c[c] = plane[0];
       planes.dx[c] = plane[1];
       planes.dy[c] = plane[2];
+    }
+    if (planes.affine) planes.c[3] = 1.0f, planes.dx[3] = planes.dy[3] = 0.0f;  // exactly 1
+  } else {
+    setup.inv_w = make_plane(p, q, inv_det);
+    setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
+    setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
+    for (int a = 0; a < attribute_count; ++a) {
+      setup.attr0[a] = values[0][a];
+      setup.attr_d1[a] = values[1][a] - values[0][a];
+      setup.attr_d2[a] = values[2][a] - values[0][a];
     }
   }
 
@@ -528,18 +545,24 @@ void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vert
   }
 }
 
-// The linear colour (r, g, b, 0) of triangle index at (x, y), clamped to 0..1.
+// The linear colour of triangle index at (x, y) in lanes r, g, b (lane 3 unused), clamped to 0..1.
 template <bool kPerPixel, bool kTextured>
 inline Eigen::Array4f Renderer::Impl::shade(std::uint32_t index, float x, float y) const {
   if constexpr (!kPerPixel && !kTextured) {
     const ColorPlanes& planes = color_planes[index];
-    if (planes.affine) {
-      const Eigen::Array4f linear = Eigen::Array4f::Map(planes.c.data()) +
-                                    Eigen::Array4f::Map(planes.dx.data()) * x +
-                                    Eigen::Array4f::Map(planes.dy.data()) * y;
-      return linear.max(0.0f).min(1.0f);
-    }
+    Eigen::Array4f linear = Eigen::Array4f::Map(planes.c.data()) +
+                            Eigen::Array4f::Map(planes.dx.data()) * x +
+                            Eigen::Array4f::Map(planes.dy.data()) * y;
+    if (!planes.affine) linear /= linear[3];
+    return linear.max(0.0f).min(1.0f);
+  } else {
+    return shade_with_barycentrics<kPerPixel, kTextured>(index, x, y);
   }
+}
+
+template <bool kPerPixel, bool kTextured>
+Eigen::Array4f Renderer::Impl::shade_with_barycentrics(std::uint32_t index, float x,
+                                                       float y) const {
   const Setup& setup = setups[index];
   // Perspective-correct barycentrics: b/w and 1/w are affine in screen space.
   const float w = 1.0f / plane_at(setup.inv_w, x, y);
@@ -1006,7 +1029,12 @@ void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int 
                                         _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
       linear[s] = _mm_min_ps(_mm_max_ps(linear[s], zero), one);
     } else {
-      linear[s] = _mm_loadu_ps(shade<false, false>(ids[s], sx, sy).data());
+      // Perspective-correct: (colour / w) / (1 / w), the divisor in lane 3.
+      linear[s] = _mm_add_ps(_mm_load_ps(p.c.data()),
+                             _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
+                                        _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
+      linear[s] = _mm_div_ps(linear[s], _mm_shuffle_ps(linear[s], linear[s], 0xff));
+      linear[s] = _mm_min_ps(_mm_max_ps(linear[s], zero), one);
     }
   }
   const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(linear[0], linear[1]), linear[2]), linear[3]);
@@ -1094,16 +1122,16 @@ namespace {
       const ColorPlanes& p1 = planes[ids[1]];
       const ColorPlanes& p2 = planes[ids[2]];
       const ColorPlanes& p3 = planes[ids[3]];
-      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
-        out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, center_x, center_y));
-        continue;
-      }
       const __m512 sample_x = _mm512_add_ps(_mm512_set1_ps(center_x), lane_x);
       const __m512 c = four_lanes(p0.c.data(), p1.c.data(), p2.c.data(), p3.c.data());
       const __m512 dx = four_lanes(p0.dx.data(), p1.dx.data(), p2.dx.data(), p3.dx.data());
       const __m512 dy = four_lanes(p0.dy.data(), p1.dy.data(), p2.dy.data(), p3.dy.data());
       __m512 linear =
           _mm512_add_ps(c, _mm512_add_ps(_mm512_mul_ps(dx, sample_x), _mm512_mul_ps(dy, sample_y)));
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        // Perspective-correct planes: divide by lane 3 (exactly 1 for the affine ones).
+        linear = _mm512_div_ps(linear, _mm512_permute_ps(linear, 0xff));
+      }
       linear = _mm512_min_ps(_mm512_max_ps(linear, zero), one);
       const __m128 sum = _mm_add_ps(
           _mm_add_ps(_mm_add_ps(_mm512_castps512_ps128(linear), _mm512_extractf32x4_ps(linear, 1)),
@@ -1160,10 +1188,6 @@ namespace {
       const ColorPlanes& p1 = planes[ids[1]];
       const ColorPlanes& p2 = planes[ids[2]];
       const ColorPlanes& p3 = planes[ids[3]];
-      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
-        out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, center_x, center_y));
-        continue;
-      }
       const __m256 cx = _mm256_set1_ps(center_x);
       __m256 l01 = _mm256_add_ps(
           two_lanes(p0.c.data(), p1.c.data()),
@@ -1175,6 +1199,11 @@ namespace {
           _mm256_add_ps(
               _mm256_mul_ps(two_lanes(p2.dx.data(), p3.dx.data()), _mm256_add_ps(cx, lane_x23)),
               _mm256_mul_ps(two_lanes(p2.dy.data(), p3.dy.data()), sample_y23)));
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        // Perspective-correct planes: divide by lane 3 (exactly 1 for the affine ones).
+        l01 = _mm256_div_ps(l01, _mm256_permute_ps(l01, 0xff));
+        l23 = _mm256_div_ps(l23, _mm256_permute_ps(l23, 0xff));
+      }
       l01 = _mm256_min_ps(_mm256_max_ps(l01, zero), one);
       l23 = _mm256_min_ps(_mm256_max_ps(l23, zero), one);
       const __m128 sum = _mm_add_ps(
@@ -1353,6 +1382,7 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
   r.background_id = static_cast<std::uint32_t>(r.setups.size());
   ColorPlanes background_planes{};
   for (int c = 0; c < 3; ++c) background_planes.c[c] = r.background_linear[c];
+  background_planes.c[3] = 1.0f;  // the divisor lane, as in every affine plane
   background_planes.affine = true;
   r.color_planes.push_back(background_planes);
   for (int ty = 0; ty < r.tiles_y; ++ty) {

@@ -421,13 +421,18 @@ TEST(Rasteriser, VectorLoopsOfEveryWidthGiveTheSameImage) {
   Mesh mesh;
   for (int i = 0; i < 400; ++i) {
     const float cx = x(random), cy = y(random), r = size(random);
-    const float depth = -0.002f * static_cast<float>(i);  // each triangle on its own plane
+    // Each triangle in its own slab of depth (no ties), tilted within it, some enough for
+    // perspective-correct colour planes, some not.
+    const float slab = -0.01f * static_cast<float>(i), tilt = 0.009f * unit(random);
     const float a = 6.2832f * unit(random);
+    int k = 0;
     auto corner = [&](float angle) {
+      const float depth = slab - tilt * static_cast<float>(k++) / 2.0f;
       return world_at_pixel(cx + r * std::cos(angle), cy + r * std::sin(angle), kW, kH, depth);
     };
     // Counter-clockwise on screen with y up: angles decreasing in y-down pixel space.
-    add_flat_triangle(mesh, corner(a), corner(a - 2.0f), corner(a - 4.0f), kWhite);
+    const Eigen::Vector3f p0 = corner(a), p1 = corner(a - 2.0f), p2 = corner(a - 4.0f);
+    add_flat_triangle(mesh, p0, p1, p2, kWhite);
     // A colour per vertex, so that the colour varies across each triangle.
     for (size_t v = mesh.colors.size() - 3; v < mesh.colors.size(); ++v) {
       mesh.colors[v] = Eigen::Vector3f(unit(random), unit(random), unit(random));
