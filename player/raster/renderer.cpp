@@ -61,14 +61,16 @@ struct Setup {
   // (the top-left rule is folded into c).
   std::array<std::int64_t, 3> a, b, c;
   int min_x, min_y, max_x, max_y;  // pixel bounding box, inclusive, clipped to the target
-  // Planes f(x, y) = f0 + fx x + fy y over pixel coordinates (pixel centres at +0.5).
+  // Planes f(x, y) = f0 + fx x + fy y over pixel coordinates (pixel centres at +0.5). All
+  // but depth are set up only where shading reads them (not in the Gouraud case, which
+  // shades from ColorPlanes).
   std::array<float, 3> depth;
   std::array<float, 3> inv_w;                                 // 1/w, affine in screen space
   std::array<float, 3> b1_w;                                  // barycentric 1 / w
   std::array<float, 3> b2_w;                                  // barycentric 2 / w
   std::array<float, kMaxAttributes> attr0, attr_d1, attr_d2;  // attr = a0 + b1 d1 + b2 d2
   bool back_facing;
-  bool fits_32_bits;  // every edge value inside the box fits in an int32 (the SSE2 path)
+  bool fits_32_bits;  // every edge value inside the box fits in an int32 (the vector loops)
 };
 
 // Gouraud without texture: the lit colour (specular included) of a triangle from planes
