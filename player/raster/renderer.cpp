@@ -928,8 +928,10 @@ void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1
       if (e[0] < lowest[0] || e[1] < lowest[1] || e[2] < lowest[2]) continue;
       const int base = (tile_row + (px - tile_x0)) * kSamples;
       for (int s = 0; s < kSamples; ++s) {
-        const bool inside =
-            (e[0] >= threshold[0][s]) & (e[1] >= threshold[1][s]) & (e[2] >= threshold[2][s]);
+        // Bitwise, not &&: three compares and no branches.
+        const unsigned inside = unsigned{e[0] >= threshold[0][s]} &
+                                unsigned{e[1] >= threshold[1][s]} &
+                                unsigned{e[2] >= threshold[2][s]};
         const float z = depth_row + depth_offset[s];
         if (inside && z < tile_depth[base + s]) {
           tile_depth[base + s] = z;
@@ -1072,8 +1074,10 @@ void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0
 #if defined(FAPX_RASTER_AVX512)
 // GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_ps(), which its own
 // -Wmaybe-uninitialized then reports (a false positive).
+#if !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 namespace {
 
 // Four aligned 4-float vectors as the four 128-bit lanes of one.
@@ -1217,7 +1221,9 @@ namespace {
   }
   stats.pixels_shaded += drawn;
 }
+#if !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 #endif
 
 void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
