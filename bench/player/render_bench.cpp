@@ -1,6 +1,9 @@
 // Benchmark: one 1280x720 frame (deform + normals + render) on one core. Prints ms per
-// frame, triangles per second and shaded pixels per second.
+// frame, triangles per second and drawn pixels per second.
 //   render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] [--mesh sphere]
+//                [--png LAST.png]  (writes the last frame, to compare renderers' images)
+//                [--simd sse2|avx2|avx512]  (the widest vector loops allowed; default the
+//                CPU's widest)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +18,7 @@
 
 #include "core/frame.h"
 #include "player/face/face.h"
+#include "player/image.h"
 #include "player/mesh.h"
 #include "player/playback/scene.h"
 #include "player/raster/renderer.h"
@@ -70,12 +74,29 @@ fapx::FapFrame moving_frame(int f) {
   return frame;
 }
 
+// FaceScene's framing of the default face: the neutral mesh without what lies well below
+// the chin (feature point 2.1).
+fapx::Mesh head_without_neck(const fapx::Face& face) {
+  fapx::Mesh framing;
+  const fapx::Mesh& neutral = face.neutral();
+  const Eigen::Vector3f chin = face.feature_points().at("2.1");
+  float top = chin.y();
+  for (const Eigen::Vector3f& p : neutral.positions) top = std::max(top, p.y());
+  const float floor = chin.y() - 0.08f * (top - chin.y());
+  for (const Eigen::Vector3f& p : neutral.positions) {
+    if (p.y() >= floor) framing.positions.push_back(p);
+  }
+  return framing;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int frames = 200, width = 1280, height = 720, samples = 4;
   fapx::Shading shading = fapx::Shading::kPerVertex;
   bool sphere = false;
+  std::string png_path;
+  fapx::Simd max_simd = fapx::Simd::kAvx512;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc)
@@ -88,10 +109,17 @@ int main(int argc, char** argv) {
       shading = fapx::Shading::kPerPixel;
     else if (arg == "--mesh" && i + 1 < argc)
       sphere = std::string(argv[++i]) == "sphere";
-    else {
+    else if (arg == "--png" && i + 1 < argc)
+      png_path = argv[++i];
+    else if (arg == "--simd" && i + 1 < argc) {
+      const std::string level = argv[++i];
+      max_simd = level == "sse2"   ? fapx::Simd::kSse2
+                 : level == "avx2" ? fapx::Simd::kAvx2
+                                   : fapx::Simd::kAvx512;
+    } else {
       std::fprintf(stderr,
                    "usage: render_bench [--frames N] [--size WxH] [--samples 1|4] [--per-pixel] "
-                   "[--mesh face|sphere]\n");
+                   "[--mesh face|sphere] [--png LAST.png] [--simd sse2|avx2|avx512]\n");
       return 2;
     }
   }
@@ -110,17 +138,50 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "render_bench: --per-pixel works with --mesh sphere only\n");
     return 2;
   }
+  options.max_simd = max_simd;
+  const bool narrower = max_simd != fapx::Simd::kAvx512;
   fapx::Renderer renderer;
   fapx::Image image;
+  // --simd on the face: FaceScene has no such option, so the frame is drawn here the way
+  // FaceScene draws it (checked below: the same bytes as FaceScene).
+  std::unique_ptr<fapx::Face> face;
+  fapx::Mesh face_mesh, framing;
+  if (scene && narrower) {
+    face = fapx::make_default_face();
+    face_mesh = face->neutral();
+    framing = head_without_neck(*face);
+  }
+  auto draw_face_here = [&](int f, const fapx::RenderOptions& face_options, fapx::Image& out) {
+    face->deform(moving_frame(f), face_mesh);
+    const fapx::Camera camera =
+        fapx::frame_mesh(framing, static_cast<float>(width) / static_cast<float>(height), 1.08f);
+    renderer.render(face_mesh, camera, face_options, out);
+  };
+  if (face) {
+    fapx::RenderOptions wide = options;
+    wide.max_simd = fapx::Simd::kAvx512;
+    fapx::Image ours, theirs;
+    draw_face_here(0, wide, ours);
+    scene->render(moving_frame(0), width, height, theirs);
+    if (ours.rgba != theirs.rgba) {
+      std::fprintf(stderr, "render_bench: the bench's face drawing differs from FaceScene's\n");
+      return 1;
+    }
+  }
   auto draw = [&](int f) {
-    if (scene) scene->render(moving_frame(f), width, height, image);
-    else renderer.render(mesh, fapx::Camera{}, options, image);
+    if (face)
+      draw_face_here(f, options, image);
+    else if (scene)
+      scene->render(moving_frame(f), width, height, image);
+    else
+      renderer.render(mesh, fapx::Camera{}, options, image);
   };
   draw(0);  // warm up: buffers reach their size
-  std::vector<double> times;
+  std::vector<double> times, cpu_times;
   double cpu_total = 0;
   std::uint64_t triangles = 0, pixels = 0;
-  const std::size_t triangle_count = scene ? scene->face().neutral().triangles.size() : mesh.triangles.size();
+  const std::size_t triangle_count =
+      scene ? scene->face().neutral().triangles.size() : mesh.triangles.size();
   for (int f = 0; f < frames; ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = cpu_ms();
@@ -129,28 +190,38 @@ int main(int argc, char** argv) {
     const auto stop = std::chrono::steady_clock::now();
     times.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
     cpu_total += cpu_stop - cpu_start;
+    cpu_times.push_back(cpu_stop - cpu_start);
     const fapx::RenderStats& stats = scene ? scene->stats() : renderer.stats();
     triangles += stats.triangles_rasterised;
     pixels += stats.pixels_shaded;
   }
   std::sort(times.begin(), times.end());
+  std::sort(cpu_times.begin(), cpu_times.end());
   double total = 0;
   for (const double t : times) total += t;
   const double mean = total / static_cast<double>(frames);
-  std::printf("render_bench: %s, %zu triangles, %dx%d, %d spp, %s shading, %d frames\n", what,
+  std::printf("render_bench: %s, %zu triangles, %dx%d, %d spp, %s shading, %d frames%s\n", what,
               triangle_count, width, height, samples,
-              shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames);
+              shading == fapx::Shading::kPerPixel ? "per-pixel" : "per-vertex", frames,
+              max_simd == fapx::Simd::kSse2   ? ", at most SSE2 (--simd sse2)"
+              : max_simd == fapx::Simd::kAvx2 ? ", at most AVX2 (--simd avx2)"
+                                              : "");
   const double cpu_mean = cpu_total / frames;
   std::printf("  ms/frame (CPU time of this thread, deform + normals + render): %.3f\n", cpu_mean);
+  // On a shared machine a busy sibling hardware thread slows some frames: the median and
+  // the minimum of the frames' CPU times show the frame's own cost.
+  std::printf("  ms/frame (CPU time per frame): median %.3f, min %.3f\n",
+              cpu_times[cpu_times.size() / 2], cpu_times.front());
   std::printf("  ms/frame (wall clock): mean %.3f, median %.3f, min %.3f\n", mean,
               times[times.size() / 2], times.front());
   std::printf("  triangles/s (rasterised, CPU time): %.3g (%.0f per frame)\n",
               static_cast<double>(triangles) / (cpu_total / 1000.0),
               static_cast<double>(triangles) / frames);
-  std::printf("  pixels/s (shaded, CPU time): %.3g (%.0f per frame)\n",
+  std::printf("  pixels/s (drawn, CPU time): %.3g (%.0f per frame)\n",
               static_cast<double>(pixels) / (cpu_total / 1000.0),
               static_cast<double>(pixels) / frames);
   std::printf("  output pixels/s: %.3g\n",
               static_cast<double>(width) * height * frames / (cpu_total / 1000.0));
+  if (!png_path.empty()) fapx::write_png(png_path, image);
   return 0;
 }

@@ -13,6 +13,12 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// An AVX-512 inner loop, chosen at run time where the CPU has it (the build targets plain
+// x86-64, so the function carries its own target attribute).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(FAPX_RASTER_NO_AVX512)
+#define FAPX_RASTER_AVX512 1
+#include <immintrin.h>
+#endif
 
 #include "core/error.h"
 #include "player/raster/srgb.h"
@@ -39,22 +45,42 @@ struct ClipVertex {
   Eigen::Vector3f weights;
 };
 
+// A vertex after the perspective divide and viewport: pixel coordinates (y down) snapped to
+// the subpixel grid, depth z/w and 1/w.
+struct ScreenVertex {
+  std::int64_t x, y;
+  float depth, inv_w;
+};
+
 // A triangle ready to rasterise.
 struct Setup {
+  // Left uninitialised (it is large and built in place per triangle): the setup writes
+  // every field that the triangle's paths read.
+  Setup() {}  // NOLINT(modernize-use-equals-default): = default would zero it in emplace_back
   // Edge functions E(x, y) = a x + b y + c in 1/256 pixel units; inside when all >= 0
   // (the top-left rule is folded into c).
   std::array<std::int64_t, 3> a, b, c;
   int min_x, min_y, max_x, max_y;  // pixel bounding box, inclusive, clipped to the target
-  // Planes f(x, y) = f0 + fx x + fy y over pixel coordinates (pixel centres at +0.5).
+  // Planes f(x, y) = f0 + fx x + fy y over pixel coordinates (pixel centres at +0.5). All
+  // but depth are set up only where shading reads them (not in the Gouraud case, which
+  // shades from ColorPlanes).
   std::array<float, 3> depth;
   std::array<float, 3> inv_w;                                 // 1/w, affine in screen space
   std::array<float, 3> b1_w;                                  // barycentric 1 / w
   std::array<float, 3> b2_w;                                  // barycentric 2 / w
   std::array<float, kMaxAttributes> attr0, attr_d1, attr_d2;  // attr = a0 + b1 d1 + b2 d2
   bool back_facing;
-  bool fits_32_bits;  // every edge value inside the box fits in an int32 (the SSE2 path)
-  // Gouraud without texture: the lit colour (specular included) as affine planes per channel.
-  std::array<std::array<float, 3>, 3> color_plane;
+  bool fits_32_bits;  // every edge value inside the box fits in an int32 (the vector loops)
+};
+
+// Gouraud without texture: the lit colour (specular included) of a triangle from planes
+// f = c + dx x + dy y over pixel coordinates, lanes r, g, b, q: perspective-correct, the
+// colour is (f_r, f_g, f_b) / f_q with the planes of colour / w and 1 / w; where affine, the
+// planes of the colour and f_q = 1 (no division). Kept apart from Setup so that the resolve,
+// which shades, reads one cache line per triangle.
+struct ColorPlanes {
+  alignas(16) std::array<float, 4> c, dx, dy;
+  bool affine;
 };
 
 // Round to nearest (inside the guard band, so in range).
@@ -206,13 +232,18 @@ struct Renderer::Impl {
   RenderStats stats;
   // Per frame, reused.
   std::vector<Eigen::Vector4f> clip;
+  std::vector<unsigned> outcodes;    // per vertex, against the clip planes and the sides
+  std::vector<ScreenVertex> screen;  // per vertex; valid where no clip plane cuts
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes;
   std::vector<std::array<float, kMaxAttributes>> vertex_attributes_back;
   std::vector<Setup> setups;
+  std::vector<ColorPlanes> color_planes;  // one per setup
   std::vector<std::vector<std::uint32_t>> bins;
-  // One tile's samples.
-  alignas(16) std::array<float, kTile * kTile * kMaxSamples> tile_depth;
-  alignas(16) std::array<std::uint32_t, kTile * kTile * kMaxSamples> tile_color;
+  // One tile's samples: depth and the triangle that won the depth test (shaded in the
+  // resolve, so a hidden triangle costs no shading).
+  // One pixel of padding: the AVX2 loop's last vector may reach a pixel past a tile row.
+  alignas(16) std::array<float, (kTile * kTile + 1) * kMaxSamples> tile_depth;
+  alignas(16) std::array<std::uint32_t, (kTile * kTile + 1) * kMaxSamples> tile_id;
 
   // Frame constants.
   int width = 0, height = 0, samples = 1, tiles_x = 0, tiles_y = 0, attribute_count = 0;
@@ -225,24 +256,59 @@ struct Renderer::Impl {
   std::array<std::int64_t, kMaxSamples> sample_dx{}, sample_dy{};  // 1/256 pixel
   std::array<float, kMaxSamples> sample_fx{}, sample_fy{};         // pixels
   std::uint32_t background = 0;
-  using RasterFunction = void (Impl::*)(const Setup&, int, int, int, int, int, int);
+  // The index a sample holds where no triangle covers it: one past the last triangle, whose
+  // ColorPlanes entry is the background.
+  std::uint32_t background_id = 0;
+  Eigen::Array4f background_linear = Eigen::Array4f::Zero();  // clamped to 0..1
+  using RasterFunction = void (Impl::*)(std::uint32_t, int, int, int, int, int, int);
   RasterFunction rasterise = nullptr;  // the instance of raster_triangle for this frame
+  using ResolveFunction = void (Impl::*)(int, int, int, int, int, int, Image&);
+  ResolveFunction resolve = nullptr;  // the instance of resolve_rect for this frame
 
   void vertex_stage(const Mesh& mesh, const Camera& camera, const RenderOptions& options);
+  ScreenVertex project(const Eigen::Vector4f& clip_position) const;
+  // A clipped piece: projected here, attributes mixed by the clip weights.
   void add_triangle(const std::array<ClipVertex, 3>& vertices, std::uint32_t triangle,
-                    const Mesh& mesh, bool clipped);
+                    const Mesh& mesh);
+  // clipped: null for a whole mesh triangle (vertices in the mesh's order).
+  void add_screen_triangle(const std::array<ScreenVertex, 3>& vertices,
+                           const std::array<ClipVertex, 3>* clipped, std::uint32_t triangle,
+                           const Mesh& mesh);
   void clip_and_add(std::uint32_t triangle, const Mesh& mesh, unsigned clip_mask, float guard_x,
                     float guard_y);
   void raster_tile(int tile_x, int tile_y, Image& target);
-  template <int kSamples, bool kPerPixel, bool kTextured>
-  void raster_triangle(const Setup& setup, int x0, int y0, int x1, int y1, int tile_x0,
+  template <int kSamples>
+  void raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                        int tile_y0);
-  template <bool kPerPixel, bool kTextured>
-  [[gnu::always_inline]] std::uint32_t shade(const Setup& setup, float x, float y) const;
+  template <int kSamples, bool kPerPixel, bool kTextured>
+  void resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
+  void resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1, Image& target);
 #if defined(__SSE2__)
+  __m128 gouraud_pixel(const std::uint32_t* ids, float center_x, float center_y) const;
+#endif
   template <bool kPerPixel, bool kTextured>
-  void raster_small_triangle_4x(const Setup& setup, int x0, int y0, int x1, int y1, int tile_x0,
+  [[gnu::always_inline]] Eigen::Array4f shade(std::uint32_t index, float x, float y) const;
+  template <bool kPerPixel, bool kTextured>
+  Eigen::Array4f shade_with_barycentrics(std::uint32_t index, float x, float y) const;
+#if defined(__SSE2__)
+  void raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1, int tile_x0,
                                 int tile_y0);
+#endif
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx512f")]] void raster_small_triangle_avx512(std::uint32_t index, int x0, int y0,
+                                                               int x1, int y1, int tile_x0,
+                                                               int tile_y0);
+#endif
+  Simd simd = Simd::kSse2;  // this frame: the widest the CPU has and the options allow
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx2")]] void resolve_gouraud_4x_avx2(int tile_x0, int tile_y0, int x0, int y0,
+                                                       int x1, int y1, Image& target);
+  [[gnu::target("avx2")]] void raster_small_triangle_avx2(std::uint32_t index, int x0, int y0,
+                                                          int x1, int y1, int tile_x0, int tile_y0);
+#endif
+#if defined(FAPX_RASTER_AVX512)
+  [[gnu::target("avx512f")]] void resolve_gouraud_4x_avx512(int tile_x0, int tile_y0, int x0,
+                                                            int y0, int x1, int y1, Image& target);
 #endif
 };
 
@@ -332,47 +398,54 @@ void Renderer::Impl::clip_and_add(std::uint32_t triangle, const Mesh& mesh, unsi
     std::swap(in, out);
     if (count < 3) return;
   }
-  for (int i = 1; i + 1 < count; ++i) add_triangle({in[0], in[i], in[i + 1]}, triangle, mesh, true);
+  for (int i = 1; i + 1 < count; ++i) add_triangle({in[0], in[i], in[i + 1]}, triangle, mesh);
+}
+
+ScreenVertex Renderer::Impl::project(const Eigen::Vector4f& v) const {
+  ScreenVertex out;
+  const float w_inverse = 1.0f / v.w();
+  const float x = (v.x() * w_inverse * 0.5f + 0.5f) * static_cast<float>(width);
+  const float y = (0.5f - v.y() * w_inverse * 0.5f) * static_cast<float>(height);
+  out.x = round_to_int64(x * kSubpixel);
+  out.y = round_to_int64(y * kSubpixel);
+  out.depth = v.z() * w_inverse;
+  out.inv_w = w_inverse;
+  return out;
 }
 
 void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std::uint32_t triangle,
-                                  const Mesh& mesh, bool clipped) {
-  // Perspective divide and viewport: pixel coordinates, y down, snapped to the subpixel grid.
-  std::array<std::int64_t, 3> fx, fy;
-  std::array<Eigen::Vector2f, 3> screen;
-  std::array<float, 3> depth, inv_w;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector4f& v = vertices[i].position;
-    const float w_inverse = 1.0f / v.w();
-    const float x = (v.x() * w_inverse * 0.5f + 0.5f) * static_cast<float>(width);
-    const float y = (0.5f - v.y() * w_inverse * 0.5f) * static_cast<float>(height);
-    fx[i] = round_to_int64(x * kSubpixel);
-    fy[i] = round_to_int64(y * kSubpixel);
-    screen[i] = Eigen::Vector2f(static_cast<float>(fx[i]) / kSubpixel,
-                                static_cast<float>(fy[i]) / kSubpixel);
-    depth[i] = v.z() * w_inverse;
-    inv_w[i] = w_inverse;
-  }
+                                  const Mesh& mesh) {
+  add_screen_triangle(
+      {project(vertices[0].position), project(vertices[1].position), project(vertices[2].position)},
+      &vertices, triangle, mesh);
+}
+
+void Renderer::Impl::add_screen_triangle(const std::array<ScreenVertex, 3>& vertices,
+                                         const std::array<ClipVertex, 3>* clipped,
+                                         std::uint32_t triangle, const Mesh& mesh) {
   // Twice the signed area on the snapped grid; with y down, a triangle that is
   // counter-clockwise in the world (front facing) has a negative area here.
-  const std::int64_t area = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
+  const std::int64_t area = (vertices[1].x - vertices[0].x) * (vertices[2].y - vertices[0].y) -
+                            (vertices[1].y - vertices[0].y) * (vertices[2].x - vertices[0].x);
   if (area == 0) return;  // degenerate: covers no sample
   const bool back_facing = area > 0;
   if (back_facing && cull_back_faces) return;
   std::array<int, 3> order = {0, 1, 2};
   if (area < 0) std::swap(order[1], order[2]);  // make the rasteriser's area positive
 
-  Setup setup;
+  Setup& setup = setups.emplace_back();  // built in place (it is large)
   setup.back_facing = back_facing;
   std::array<std::int64_t, 3> x, y;
   std::array<Eigen::Vector2f, 3> p;
   std::array<float, 3> z, q;
   for (int i = 0; i < 3; ++i) {
-    x[i] = fx[order[i]];
-    y[i] = fy[order[i]];
-    p[i] = screen[order[i]];
-    z[i] = depth[order[i]];
-    q[i] = inv_w[order[i]];
+    const ScreenVertex& v = vertices[order[i]];
+    x[i] = v.x;
+    y[i] = v.y;
+    p[i] =
+        Eigen::Vector2f(static_cast<float>(v.x) / kSubpixel, static_cast<float>(v.y) / kSubpixel);
+    z[i] = v.depth;
+    q[i] = v.inv_w;
   }
   // Bounding box in pixels, clipped to the target; empty means nothing to draw.
   const std::int64_t min_fx = std::min({x[0], x[1], x[2]}), max_fx = std::max({x[0], x[1], x[2]});
@@ -381,7 +454,10 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   setup.min_y = static_cast<int>(std::max<std::int64_t>(0, min_fy >> kSubpixelBits));
   setup.max_x = static_cast<int>(std::min<std::int64_t>(width - 1, max_fx >> kSubpixelBits));
   setup.max_y = static_cast<int>(std::min<std::int64_t>(height - 1, max_fy >> kSubpixelBits));
-  if (setup.min_x > setup.max_x || setup.min_y > setup.max_y) return;
+  if (setup.min_x > setup.max_x || setup.min_y > setup.max_y) {
+    setups.pop_back();
+    return;
+  }
 
   for (int k = 0; k < 3; ++k) {
     const int j = (k + 1) % 3;
@@ -405,46 +481,65 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   const float inv_det = static_cast<float>(kSubpixel) * static_cast<float>(kSubpixel) /
                         static_cast<float>(area < 0 ? -area : area);
   setup.depth = make_plane(p, z, inv_det);
-  setup.inv_w = make_plane(p, q, inv_det);
-  const bool affine_color = !per_pixel && !textured;
-  if (!affine_color || samples != 4 ||
-      !setup.fits_32_bits) {  // else the SSE2 path, which needs no barycentrics
-    setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
-    setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
-  }
-
   // Attributes at the three (reordered) vertices, from the original triangle's vertices.
   const auto& indices = mesh.triangles[triangle];
   const bool use_back = back_facing && !vertex_attributes_back.empty();
   const auto& source = use_back ? vertex_attributes_back : vertex_attributes;
   std::array<std::array<float, kMaxAttributes>, 3> values;
   for (int i = 0; i < 3; ++i) {
-    const ClipVertex& v = vertices[order[i]];
     if (!clipped) {
       values[i] = source[indices[order[i]]];  // weights are the unit vector of vertex order[i]
       continue;
     }
+    const ClipVertex& v = (*clipped)[order[i]];
     for (int a = 0; a < attribute_count; ++a) {
       values[i][a] = v.weights[0] * source[indices[0]][a] + v.weights[1] * source[indices[1]][a] +
                      v.weights[2] * source[indices[2]][a];
     }
   }
-  for (int a = 0; a < attribute_count; ++a) {
-    setup.attr0[a] = values[0][a];
-    setup.attr_d1[a] = values[1][a] - values[0][a];
-    setup.attr_d2[a] = values[2][a] - values[0][a];
-  }
-  if (affine_color) {
+
+  // Gouraud, untextured: the lit colour (specular included) at the vertices, shaded from
+  // ColorPlanes. If 1/w varies across the triangle by a fraction e of itself,
+  // perspective-correct and affine interpolation differ by at most about e times the
+  // colour's change across it; where that is below 2^-9 (under one 8-bit level but near
+  // black) the colour is one affine plane in screen space, which needs no division (as in
+  // fixed-function Gouraud hardware): most of the face's small triangles.
+  ColorPlanes planes{};
+  const bool gouraud = !per_pixel && !textured;
+  if (gouraud) {
+    std::array<std::array<float, 3>, 3> lit;
+    float change = 0;
     for (int c = 0; c < 3; ++c) {
-      setup.color_plane[c] = make_plane(
-          p,
-          {values[0][c] + values[0][3], values[1][c] + values[1][3], values[2][c] + values[2][3]},
-          inv_det);
+      for (int i = 0; i < 3; ++i) lit[c][i] = values[i][c] + values[i][3];
+      change = std::max(change, std::max({lit[c][0], lit[c][1], lit[c][2]}) -
+                                    std::min({lit[c][0], lit[c][1], lit[c][2]}));
+    }
+    const float q_min = std::min({q[0], q[1], q[2]}), q_max = std::max({q[0], q[1], q[2]});
+    planes.affine = (q_max - q_min) * change <= q_min * (1.0f / 512.0f);
+    for (int c = 0; c < 4; ++c) {
+      std::array<float, 3> f = c < 3 ? lit[c] : std::array<float, 3>{1.0f, 1.0f, 1.0f};
+      if (!planes.affine) {
+        for (int i = 0; i < 3; ++i) f[i] *= q[i];
+      }
+      const std::array<float, 3> plane = make_plane(p, f, inv_det);
+      planes.c[c] = plane[0];
+      planes.dx[c] = plane[1];
+      planes.dy[c] = plane[2];
+    }
+    if (planes.affine) planes.c[3] = 1.0f, planes.dx[3] = planes.dy[3] = 0.0f;  // exactly 1
+  } else {
+    setup.inv_w = make_plane(p, q, inv_det);
+    setup.b1_w = make_plane(p, {0.0f, q[1], 0.0f}, inv_det);
+    setup.b2_w = make_plane(p, {0.0f, 0.0f, q[2]}, inv_det);
+    for (int a = 0; a < attribute_count; ++a) {
+      setup.attr0[a] = values[0][a];
+      setup.attr_d1[a] = values[1][a] - values[0][a];
+      setup.attr_d2[a] = values[2][a] - values[0][a];
     }
   }
 
-  const auto index = static_cast<std::uint32_t>(setups.size());
-  setups.push_back(setup);
+  const auto index = static_cast<std::uint32_t>(setups.size() - 1);
+  color_planes.push_back(planes);
   for (int ty = setup.min_y / kTile; ty <= setup.max_y / kTile; ++ty) {
     for (int tx = setup.min_x / kTile; tx <= setup.max_x / kTile; ++tx) {
       bins[static_cast<size_t>(ty) * tiles_x + tx].push_back(index);
@@ -452,8 +547,25 @@ void Renderer::Impl::add_triangle(const std::array<ClipVertex, 3>& vertices, std
   }
 }
 
+// The linear colour of triangle index at (x, y) in lanes r, g, b (lane 3 unused), clamped to 0..1.
 template <bool kPerPixel, bool kTextured>
-inline std::uint32_t Renderer::Impl::shade(const Setup& setup, float x, float y) const {
+inline Eigen::Array4f Renderer::Impl::shade(std::uint32_t index, float x, float y) const {
+  if constexpr (!kPerPixel && !kTextured) {
+    const ColorPlanes& planes = color_planes[index];
+    Eigen::Array4f linear = Eigen::Array4f::Map(planes.c.data()) +
+                            Eigen::Array4f::Map(planes.dx.data()) * x +
+                            Eigen::Array4f::Map(planes.dy.data()) * y;
+    if (!planes.affine) linear /= linear[3];
+    return linear.max(0.0f).min(1.0f);
+  } else {
+    return shade_with_barycentrics<kPerPixel, kTextured>(index, x, y);
+  }
+}
+
+template <bool kPerPixel, bool kTextured>
+Eigen::Array4f Renderer::Impl::shade_with_barycentrics(std::uint32_t index, float x,
+                                                       float y) const {
+  const Setup& setup = setups[index];
   // Perspective-correct barycentrics: b/w and 1/w are affine in screen space.
   const float w = 1.0f / plane_at(setup.inv_w, x, y);
   const float b1 = plane_at(setup.b1_w, x, y) * w;
@@ -479,7 +591,8 @@ inline std::uint32_t Renderer::Impl::shade(const Setup& setup, float x, float y)
     color = color.cwiseProduct(sample_bilinear(*srgb, *texture, v[kCount - 2], v[kCount - 1]));
   }
   color.array() += specular;
-  return pack_srgb(*srgb, color);
+  Eigen::Array4f linear(color.x(), color.y(), color.z(), 0.0f);
+  return linear.max(0.0f).min(1.0f);
 }
 
 namespace {
@@ -522,9 +635,9 @@ inline bool row_span(const std::array<std::int64_t, 3>& value,
 #if defined(__SSE2__)
 // The fast path for 4x multisampling of a triangle whose edge values fit in 32 bits: the
 // four samples of a pixel are tested, depth-compared and written as one SSE2 vector each.
-template <bool kPerPixel, bool kTextured>
-void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0, int x1, int y1,
+void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y0, int x1, int y1,
                                               int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
   const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
   const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
   std::array<std::int64_t, 3> row, step_x, step_y, lowest;
@@ -556,17 +669,7 @@ void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0
                   setup.depth[1] * sample_fx[3] + setup.depth[2] * sample_fy[3]);
   const __m128 depth_step = _mm_set1_ps(setup.depth[1]);
   const __m128i minus_one = _mm_set1_epi32(-1);
-  // Gouraud without texture: the colour is stepped along the row like the depth (affine in
-  // screen space, as fixed-function Gouraud shading is; the face's triangles are a few
-  // pixels wide, where the difference from perspective-correct is far below one level).
-  constexpr bool kAffineColor = !kPerPixel && !kTextured;
-  const __m128 color_dx =
-      _mm_setr_ps(setup.color_plane[0][1], setup.color_plane[1][1], setup.color_plane[2][1], 0.0f);
-  const __m128 color_dy =
-      _mm_setr_ps(setup.color_plane[0][2], setup.color_plane[1][2], setup.color_plane[2][2], 0.0f);
-  const __m128 color_c =
-      _mm_setr_ps(setup.color_plane[0][0], setup.color_plane[1][0], setup.color_plane[2][0], 0.0f);
-  std::uint64_t shaded = 0;
+  const __m128i id = _mm_set1_epi32(static_cast<std::int32_t>(index));
   for (int py = y0; py <= y1; ++py, row[0] += step_y[0], row[1] += step_y[1], row[2] += step_y[2]) {
     int span_begin, span_end;
     if (!row_span(row, step_x, lowest, inverse_step, kSpanSlack, x0, x1, &span_begin, &span_end)) {
@@ -583,70 +686,199 @@ void Renderer::Impl::raster_small_triangle_4x(const Setup& setup, int x0, int y0
     __m128 depth = _mm_add_ps(_mm_set1_ps(setup.depth[0] + setup.depth[2] * center_y +
                                           setup.depth[1] * (static_cast<float>(span_begin) + 0.5f)),
                               depth_offset);
-    __m128 color_row = _mm_setzero_ps();
-    if constexpr (kAffineColor) {
-      color_row = _mm_add_ps(
-          color_c,
-          _mm_add_ps(_mm_mul_ps(color_dy, _mm_set1_ps(center_y)),
-                     _mm_mul_ps(color_dx, _mm_set1_ps(static_cast<float>(span_begin) + 0.5f))));
-    }
-    float* depth_out =
-        &tile_depth[static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4];
-    std::uint32_t* color_out =
-        &tile_color[static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4];
-    for (int px = span_begin; px <= span_end; ++px, depth_out += 4, color_out += 4) {
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (span_begin - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    // Branch-free: the passing samples take this triangle's depth and index.
+    for (int px = span_begin; px <= span_end; ++px, depth_out += 4, id_out += 4) {
       // Inside where every edge value is >= 0 (the fill rule's bias is already in c).
       const __m128i inside = _mm_and_si128(
           _mm_and_si128(_mm_cmpgt_epi32(edge[0], minus_one), _mm_cmpgt_epi32(edge[1], minus_one)),
           _mm_cmpgt_epi32(edge[2], minus_one));
       const __m128 old_depth = _mm_load_ps(depth_out);
       const __m128 pass = _mm_and_ps(_mm_castsi128_ps(inside), _mm_cmplt_ps(depth, old_depth));
-      const int passed = _mm_movemask_ps(pass);
-      if (passed) {
-        _mm_store_ps(depth_out, _mm_or_ps(_mm_and_ps(pass, depth), _mm_andnot_ps(pass, old_depth)));
-        const int covered = _mm_movemask_ps(_mm_castsi128_ps(inside));
-        __m128i color;
-        if constexpr (kAffineColor) {
-          __m128 linear = color_row;
-          if (covered != 0xf) {
-            const int first = __builtin_ctz(static_cast<unsigned>(covered));
-            linear =
-                _mm_add_ps(linear, _mm_add_ps(_mm_mul_ps(color_dx, _mm_set1_ps(sample_fx[first])),
-                                              _mm_mul_ps(color_dy, _mm_set1_ps(sample_fy[first]))));
-          }
-          color = _mm_set1_epi32(static_cast<int>(pack_srgb_sse(*srgb, linear)));
-        } else {
-          float sx = static_cast<float>(px) + 0.5f, sy = center_y;
-          if (covered != 0xf) {
-            const int first = __builtin_ctz(static_cast<unsigned>(covered));
-            sx += sample_fx[first];
-            sy += sample_fy[first];
-          }
-          color = _mm_set1_epi32(static_cast<int>(shade<kPerPixel, kTextured>(setup, sx, sy)));
-        }
-        ++shaded;
-        const __m128i old_color = _mm_load_si128(reinterpret_cast<const __m128i*>(color_out));
-        const __m128i keep = _mm_castps_si128(pass);
-        _mm_store_si128(
-            reinterpret_cast<__m128i*>(color_out),
-            _mm_or_si128(_mm_and_si128(keep, color), _mm_andnot_si128(keep, old_color)));
-      }
+      _mm_store_ps(depth_out, _mm_or_ps(_mm_and_ps(pass, depth), _mm_andnot_ps(pass, old_depth)));
+      const __m128i old_id = _mm_load_si128(reinterpret_cast<const __m128i*>(id_out));
+      const __m128i keep = _mm_castps_si128(pass);
+      _mm_store_si128(reinterpret_cast<__m128i*>(id_out),
+                      _mm_or_si128(_mm_and_si128(keep, id), _mm_andnot_si128(keep, old_id)));
       for (int k = 0; k < 3; ++k) edge[k] = _mm_add_epi32(edge[k], edge_step[k]);
       depth = _mm_add_ps(depth, depth_step);
-      if constexpr (kAffineColor) color_row = _mm_add_ps(color_row, color_dx);
     }
   }
-  stats.pixels_shaded += shaded;
 }
 #endif
 
-template <int kSamples, bool kPerPixel, bool kTextured>
-void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1, int y1,
+#if defined(FAPX_RASTER_AVX512)
+// The same triangles as raster_small_triangle_4x with AVX-512 where the CPU has it: four
+// pixels of a row (16 samples) per vector, tested with mask registers and written with
+// masked stores, so no span is solved per row (the face's rows are about 4 pixels long,
+// and solving the span cost more than testing the whole row of the box).
+[[gnu::target("avx512f")]] void Renderer::Impl::raster_small_triangle_avx512(std::uint32_t index,
+                                                                             int x0, int y0, int x1,
+                                                                             int y1, int tile_x0,
+                                                                             int tile_y0) {
+  const Setup& setup = setups[index];
+  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
+  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
+  // Lane 4 p + s: sample s of pixel p of the four, at lane_x, lane_y from the first pixel's
+  // centre (in 1/256 pixel for the edges, in pixels for the depth). Inside the box, edge
+  // values (and these offsets) fit in 32 bits (fits_32_bits).
+  alignas(64) std::array<std::int32_t, 16> lane_x, lane_y;
+  alignas(64) std::array<float, 16> lane_fx, lane_fy;
+  for (int p = 0; p < 4; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
+      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
+      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
+      lane_fy[4 * p + s] = sample_fy[s];
+    }
+  }
+  const __m512i lanes_x = _mm512_load_si512(lane_x.data());
+  const __m512i lanes_y = _mm512_load_si512(lane_y.data());
+  std::array<std::int32_t, 3> row, step_y;
+  __m512i edge_lanes[3], chunk_step[3];
+  for (int k = 0; k < 3; ++k) {
+    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
+    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
+    edge_lanes[k] = _mm512_add_epi32(
+        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
+        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
+    chunk_step[k] = _mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 4 * kSubpixel));
+  }
+  const __m512 depth_lanes =
+      _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(setup.depth[1]), _mm512_load_ps(lane_fx.data())),
+                    _mm512_mul_ps(_mm512_set1_ps(setup.depth[2]), _mm512_load_ps(lane_fy.data())));
+  const __m512 depth_chunk_step = _mm512_set1_ps(4.0f * setup.depth[1]);
+  const __m512i minus_one = _mm512_set1_epi32(-1);
+  const __m512i id = _mm512_set1_epi32(static_cast<std::int32_t>(index));
+  const int chunks = (x1 - x0 + 4) / 4;
+  const int last_pixels = x1 - x0 + 1 - 4 * (chunks - 1);  // 1..4
+  const __mmask16 last_mask = static_cast<__mmask16>((1u << (4 * last_pixels)) - 1u);
+  const float first_x = static_cast<float>(x0) + 0.5f;
+  for (int py = y0; py <= y1; ++py) {
+    const float center_y = static_cast<float>(py) + 0.5f;
+    __m512i edge[3];
+    for (int k = 0; k < 3; ++k)
+      edge[k] = _mm512_add_epi32(_mm512_set1_epi32(row[k]), edge_lanes[k]);
+    __m512 depth = _mm512_add_ps(
+        _mm512_set1_ps(setup.depth[0] + setup.depth[2] * center_y + setup.depth[1] * first_x),
+        depth_lanes);
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (x0 - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    for (int c = 0; c < chunks; ++c, depth_out += 16, id_out += 16) {
+      __mmask16 inside = c + 1 < chunks ? static_cast<__mmask16>(0xffff) : last_mask;
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[0], minus_one);
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[1], minus_one);
+      inside = _mm512_mask_cmpgt_epi32_mask(inside, edge[2], minus_one);
+      const __m512 old_depth = _mm512_maskz_loadu_ps(inside, depth_out);
+      const __mmask16 pass = _mm512_mask_cmp_ps_mask(inside, depth, old_depth, _CMP_LT_OQ);
+      _mm512_mask_storeu_ps(depth_out, pass, depth);
+      _mm512_mask_storeu_epi32(id_out, pass, id);
+      for (int k = 0; k < 3; ++k) edge[k] = _mm512_add_epi32(edge[k], chunk_step[k]);
+      depth = _mm512_add_ps(depth, depth_chunk_step);
+    }
+    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+  }
+}
+#endif
+
+#if defined(FAPX_RASTER_AVX512)
+// The AVX-512 loop's method with AVX2 (CPUs without AVX-512): two pixels (8 samples) per
+// vector; without mask registers the passing samples are blended into what the buffers
+// held, and the lanes past the box write back their old values.
+[[gnu::target("avx2")]] void Renderer::Impl::raster_small_triangle_avx2(std::uint32_t index, int x0,
+                                                                        int y0, int x1, int y1,
+                                                                        int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
+  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
+  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
+  // Lane 4 p + s: sample s of pixel p of the two.
+  alignas(32) std::array<std::int32_t, 8> lane_x, lane_y;
+  alignas(32) std::array<float, 8> lane_fx, lane_fy;
+  for (int p = 0; p < 2; ++p) {
+    for (int s = 0; s < 4; ++s) {
+      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
+      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
+      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
+      lane_fy[4 * p + s] = sample_fy[s];
+    }
+  }
+  const __m256i lanes_x = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_x.data()));
+  const __m256i lanes_y = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_y.data()));
+  std::array<std::int32_t, 3> row, step_y;
+  __m256i edge_lanes[3], chunk_step[3];
+  for (int k = 0; k < 3; ++k) {
+    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
+    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
+    edge_lanes[k] = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
+        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
+    chunk_step[k] = _mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 2 * kSubpixel));
+  }
+  const __m256 depth_lanes =
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(setup.depth[1]), _mm256_load_ps(lane_fx.data())),
+                    _mm256_mul_ps(_mm256_set1_ps(setup.depth[2]), _mm256_load_ps(lane_fy.data())));
+  const __m256 depth_chunk_step = _mm256_set1_ps(2.0f * setup.depth[1]);
+  const __m256i minus_one = _mm256_set1_epi32(-1);
+  const __m256i id = _mm256_set1_epi32(static_cast<std::int32_t>(index));
+  const int chunks = (x1 - x0 + 2) / 2;
+  // An odd box width: the last vector's second pixel lies outside the box.
+  const __m256i last_valid =
+      (x1 - x0) % 2 == 0 ? _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0) : _mm256_set1_epi32(-1);
+  const float first_x = static_cast<float>(x0) + 0.5f;
+  for (int py = y0; py <= y1; ++py) {
+    const float center_y = static_cast<float>(py) + 0.5f;
+    __m256i edge[3];
+    for (int k = 0; k < 3; ++k) {
+      edge[k] = _mm256_add_epi32(_mm256_set1_epi32(row[k]), edge_lanes[k]);
+    }
+    __m256 depth = _mm256_add_ps(
+        _mm256_set1_ps(setup.depth[0] + setup.depth[2] * center_y + setup.depth[1] * first_x),
+        depth_lanes);
+    const size_t first = static_cast<size_t>((py - tile_y0) * kTile + (x0 - tile_x0)) * 4;
+    float* depth_out = &tile_depth[first];
+    std::uint32_t* id_out = &tile_id[first];
+    for (int c = 0; c < chunks; ++c, depth_out += 8, id_out += 8) {
+      __m256i inside = c + 1 < chunks ? minus_one : last_valid;
+      for (int k = 0; k < 3; ++k) {
+        inside = _mm256_and_si256(inside, _mm256_cmpgt_epi32(edge[k], minus_one));
+      }
+      const __m256 old_depth = _mm256_loadu_ps(depth_out);
+      const __m256 pass =
+          _mm256_and_ps(_mm256_castsi256_ps(inside), _mm256_cmp_ps(depth, old_depth, _CMP_LT_OQ));
+      _mm256_storeu_ps(depth_out, _mm256_blendv_ps(old_depth, depth, pass));
+      const __m256i old_id = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(id_out));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(id_out),
+                          _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(old_id),
+                                                               _mm256_castsi256_ps(id), pass)));
+      for (int k = 0; k < 3; ++k) edge[k] = _mm256_add_epi32(edge[k], chunk_step[k]);
+      depth = _mm256_add_ps(depth, depth_chunk_step);
+    }
+    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+  }
+}
+#endif
+
+template <int kSamples>
+void Renderer::Impl::raster_triangle(std::uint32_t index, int x0, int y0, int x1, int y1,
                                      int tile_x0, int tile_y0) {
+  const Setup& setup = setups[index];
 #if defined(__SSE2__)
   if constexpr (kSamples == 4) {
     if (setup.fits_32_bits) {
-      raster_small_triangle_4x<kPerPixel, kTextured>(setup, x0, y0, x1, y1, tile_x0, tile_y0);
+#if defined(FAPX_RASTER_AVX512)
+      if (simd == Simd::kAvx512) {
+        raster_small_triangle_avx512(index, x0, y0, x1, y1, tile_x0, tile_y0);
+        return;
+      }
+      if (simd == Simd::kAvx2) {
+        raster_small_triangle_avx2(index, x0, y0, x1, y1, tile_x0, tile_y0);
+        return;
+      }
+#endif
+      raster_small_triangle_4x(index, x0, y0, x1, y1, tile_x0, tile_y0);
       return;
     }
   }
@@ -679,8 +911,6 @@ void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1,
   for (int s = 0; s < kSamples; ++s) {
     depth_offset[s] = setup.depth[1] * sample_fx[s] + setup.depth[2] * sample_fy[s];
   }
-  constexpr unsigned kAllSamples = (1u << kSamples) - 1;
-  std::uint64_t shaded = 0;
   for (int py = y0; py <= y1; ++py, row[0] += step_y[0], row[1] += step_y[1], row[2] += step_y[2]) {
     int span_begin, span_end;
     if (!row_span(row, step_x, lowest, inverse_step, 1.0, x0, x1, &span_begin, &span_end)) {
@@ -696,39 +926,305 @@ void Renderer::Impl::raster_triangle(const Setup& setup, int x0, int y0, int x1,
     for (int px = span_begin; px <= span_end; ++px, depth_row += setup.depth[1], e[0] += step_x[0],
              e[1] += step_x[1], e[2] += step_x[2]) {
       if (e[0] < lowest[0] || e[1] < lowest[1] || e[2] < lowest[2]) continue;
-      unsigned covered = 0;
-      for (int s = 0; s < kSamples; ++s) {
-        const bool inside =
-            (e[0] >= threshold[0][s]) & (e[1] >= threshold[1][s]) & (e[2] >= threshold[2][s]);
-        covered |= static_cast<unsigned>(inside) << s;
-      }
-      if (!covered) continue;
       const int base = (tile_row + (px - tile_x0)) * kSamples;
-      unsigned passed = 0;
       for (int s = 0; s < kSamples; ++s) {
+        // Bitwise, not &&: three compares and no branches.
+        const unsigned inside = unsigned{e[0] >= threshold[0][s]} &
+                                unsigned{e[1] >= threshold[1][s]} &
+                                unsigned{e[2] >= threshold[2][s]};
         const float z = depth_row + depth_offset[s];
-        const bool pass = (covered >> s & 1u) && z < tile_depth[base + s];
-        tile_depth[base + s] = pass ? z : tile_depth[base + s];
-        passed |= static_cast<unsigned>(pass) << s;
-      }
-      if (!passed) continue;
-      // Shade once per pixel, at the centre when the triangle covers the whole pixel, else
-      // at the first covered sample (so silhouettes never extrapolate attributes).
-      float sx = static_cast<float>(px) + 0.5f, sy = center_y;
-      if (covered != kAllSamples) {
-        const int first = __builtin_ctz(covered);
-        sx += sample_fx[first];
-        sy += sample_fy[first];
-      }
-      const std::uint32_t color = shade<kPerPixel, kTextured>(setup, sx, sy);
-      ++shaded;
-      for (int s = 0; s < kSamples; ++s) {
-        if (passed >> s & 1u) tile_color[base + s] = color;
+        if (inside && z < tile_depth[base + s]) {
+          tile_depth[base + s] = z;
+          tile_id[base + s] = index;
+        }
       }
     }
   }
-  stats.pixels_shaded += shaded;
 }
+
+namespace {
+
+// Packs a linear colour (r, g, b, unused) into an sRGB pixel.
+inline std::uint32_t pack_linear(const SrgbTables& tables, const Eigen::Array4f& linear) {
+#if defined(__SSE2__)
+  return pack_srgb_sse(tables, _mm_loadu_ps(linear.data()));
+#else
+  return pack_srgb(tables, Eigen::Vector3f(linear.x(), linear.y(), linear.z()));
+#endif
+}
+
+}  // namespace
+
+// The resolve of every case but the default one (resolve_gouraud_4x): shading happens here,
+// once per pixel for the triangle that covers all of its samples (at the centre, inside the
+// triangle as the samples surround it), else once per triangle seen in the pixel, at the
+// first sample where it was seen; those colours are averaged per sample in linear light.
+template <int kSamples, bool kPerPixel, bool kTextured>
+void Renderer::Impl::resolve_rect(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
+                                  Image& target) {
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * kSamples];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    for (int x = x0; x <= x1; ++x, ids += kSamples) {
+      const float center_x = static_cast<float>(x) + 0.5f;
+      bool same = true;
+      if constexpr (kSamples == 4) {
+#if defined(__SSE2__)
+        // All four samples equal to the first: one compare of the vector with its broadcast.
+        const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(ids));
+        same = _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
+#else
+        same = ids[0] == ids[1] && ids[0] == ids[2] && ids[0] == ids[3];
+#endif
+      }
+      if (same) {
+        if (ids[0] == background_id) {
+          out[x] = background;
+        } else {
+          out[x] = pack_linear(*srgb, shade<kPerPixel, kTextured>(ids[0], center_x, center_y));
+          ++drawn;
+        }
+        continue;
+      }
+      std::array<Eigen::Array4f, kSamples> colors;
+      Eigen::Array4f sum = Eigen::Array4f::Zero();
+      for (int s = 0; s < kSamples; ++s) {
+        int earlier = 0;
+        while (ids[earlier] != ids[s]) ++earlier;
+        if (earlier < s) {
+          colors[s] = colors[earlier];
+        } else if (ids[s] == background_id) {
+          colors[s] = background_linear;
+        } else {
+          colors[s] =
+              shade<kPerPixel, kTextured>(ids[s], center_x + sample_fx[s], center_y + sample_fy[s]);
+        }
+        sum += colors[s];
+      }
+      out[x] = pack_linear(*srgb, sum * (1.0f / kSamples));
+      ++drawn;
+    }
+  }
+  stats.pixels_shaded += drawn;
+}
+
+#if defined(__SSE2__)
+// The linear colour (r, g, b, 0) of one pixel in the default case (Gouraud, untextured, 4x),
+// where shading is one affine plane per triangle: each sample is shaded from the plane of
+// the triangle it shows (the background is one more plane, after the last triangle's),
+// clamped, and the four are averaged. The same work for every pixel, so no branch on
+// whether a pixel is shared (that branch was unpredictable and cost more than the shading;
+// for one plane the mean of the samples is the centre's colour, as their offsets sum to 0).
+[[gnu::always_inline]] inline __m128 Renderer::Impl::gouraud_pixel(const std::uint32_t* ids,
+                                                                   float center_x,
+                                                                   float center_y) const {
+  const ColorPlanes* planes = color_planes.data();
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  __m128 linear[4];
+  for (int s = 0; s < 4; ++s) {
+    const ColorPlanes& p = planes[ids[s]];
+    const float sx = center_x + sample_fx[s], sy = center_y + sample_fy[s];
+    if (p.affine) [[likely]] {
+      linear[s] = _mm_add_ps(_mm_load_ps(p.c.data()),
+                             _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
+                                        _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
+      linear[s] = _mm_min_ps(_mm_max_ps(linear[s], zero), one);
+    } else {
+      // Perspective-correct: (colour / w) / (1 / w), the divisor in lane 3.
+      linear[s] = _mm_add_ps(_mm_load_ps(p.c.data()),
+                             _mm_add_ps(_mm_mul_ps(_mm_load_ps(p.dx.data()), _mm_set1_ps(sx)),
+                                        _mm_mul_ps(_mm_load_ps(p.dy.data()), _mm_set1_ps(sy))));
+      linear[s] = _mm_div_ps(linear[s], _mm_shuffle_ps(linear[s], linear[s], 0xff));
+      linear[s] = _mm_min_ps(_mm_max_ps(linear[s], zero), one);
+    }
+  }
+  const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(linear[0], linear[1]), linear[2]), linear[3]);
+  return _mm_mul_ps(sum, _mm_set1_ps(0.25f));
+}
+#endif
+
+void Renderer::Impl::resolve_gouraud_4x(int tile_x0, int tile_y0, int x0, int y0, int x1, int y1,
+                                        Image& target) {
+#if defined(__SSE2__)
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
+        continue;
+      }
+      out[x] = pack_srgb_sse(*srgb, gouraud_pixel(ids, static_cast<float>(x) + 0.5f, center_y));
+      ++drawn;
+    }
+  }
+  stats.pixels_shaded += drawn;
+#else
+  resolve_rect<4, false, false>(tile_x0, tile_y0, x0, y0, x1, y1, target);
+#endif
+}
+
+#if defined(FAPX_RASTER_AVX512)
+// GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_ps(), which its own
+// -Wmaybe-uninitialized then reports (a false positive).
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+namespace {
+
+// Four aligned 4-float vectors as the four 128-bit lanes of one.
+[[gnu::target("avx512f"), gnu::always_inline]] inline __m512 four_lanes(const float* a,
+                                                                        const float* b,
+                                                                        const float* c,
+                                                                        const float* d) {
+  __m512 v = _mm512_castps128_ps512(_mm_load_ps(a));
+  v = _mm512_insertf32x4(v, _mm_load_ps(b), 1);
+  v = _mm512_insertf32x4(v, _mm_load_ps(c), 2);
+  return _mm512_insertf32x4(v, _mm_load_ps(d), 3);
+}
+
+}  // namespace
+
+// resolve_gouraud_4x with AVX-512: the four samples' planes of a pixel in one vector each.
+// The same arithmetic in the same order as gouraud_pixel: the same bytes.
+[[gnu::target("avx512f")]] void Renderer::Impl::resolve_gouraud_4x_avx512(int tile_x0, int tile_y0,
+                                                                          int x0, int y0, int x1,
+                                                                          int y1, Image& target) {
+  const ColorPlanes* planes = color_planes.data();
+  const __m512 lane_x = _mm512_setr_ps(sample_fx[0], sample_fx[0], sample_fx[0], sample_fx[0],
+                                       sample_fx[1], sample_fx[1], sample_fx[1], sample_fx[1],
+                                       sample_fx[2], sample_fx[2], sample_fx[2], sample_fx[2],
+                                       sample_fx[3], sample_fx[3], sample_fx[3], sample_fx[3]);
+  const __m512 lane_y = _mm512_setr_ps(sample_fy[0], sample_fy[0], sample_fy[0], sample_fy[0],
+                                       sample_fy[1], sample_fy[1], sample_fy[1], sample_fy[1],
+                                       sample_fy[2], sample_fy[2], sample_fy[2], sample_fy[2],
+                                       sample_fy[3], sample_fy[3], sample_fy[3], sample_fy[3]);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m128 quarter = _mm_set1_ps(0.25f);
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    const __m512 sample_y = _mm512_add_ps(_mm512_set1_ps(center_y), lane_y);
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
+        continue;
+      }
+      ++drawn;
+      const float center_x = static_cast<float>(x) + 0.5f;
+      const ColorPlanes& p0 = planes[ids[0]];
+      const ColorPlanes& p1 = planes[ids[1]];
+      const ColorPlanes& p2 = planes[ids[2]];
+      const ColorPlanes& p3 = planes[ids[3]];
+      const __m512 sample_x = _mm512_add_ps(_mm512_set1_ps(center_x), lane_x);
+      const __m512 c = four_lanes(p0.c.data(), p1.c.data(), p2.c.data(), p3.c.data());
+      const __m512 dx = four_lanes(p0.dx.data(), p1.dx.data(), p2.dx.data(), p3.dx.data());
+      const __m512 dy = four_lanes(p0.dy.data(), p1.dy.data(), p2.dy.data(), p3.dy.data());
+      __m512 linear =
+          _mm512_add_ps(c, _mm512_add_ps(_mm512_mul_ps(dx, sample_x), _mm512_mul_ps(dy, sample_y)));
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        // Perspective-correct planes: divide by lane 3 (exactly 1 for the affine ones).
+        linear = _mm512_div_ps(linear, _mm512_permute_ps(linear, 0xff));
+      }
+      linear = _mm512_min_ps(_mm512_max_ps(linear, zero), one);
+      const __m128 sum = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm512_castps512_ps128(linear), _mm512_extractf32x4_ps(linear, 1)),
+                     _mm512_extractf32x4_ps(linear, 2)),
+          _mm512_extractf32x4_ps(linear, 3));
+      out[x] = pack_srgb_sse(*srgb, _mm_mul_ps(sum, quarter));
+    }
+  }
+  stats.pixels_shaded += drawn;
+}
+
+namespace {
+
+// Two aligned 4-float vectors as the two 128-bit lanes of one.
+[[gnu::target("avx2"), gnu::always_inline]] inline __m256 two_lanes(const float* a,
+                                                                    const float* b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(a)), _mm_load_ps(b), 1);
+}
+
+}  // namespace
+
+// The same with AVX2: samples 0 and 1, and 2 and 3, of a pixel in one vector each.
+[[gnu::target("avx2")]] void Renderer::Impl::resolve_gouraud_4x_avx2(int tile_x0, int tile_y0,
+                                                                     int x0, int y0, int x1, int y1,
+                                                                     Image& target) {
+  const ColorPlanes* planes = color_planes.data();
+  const __m256 lane_x01 = _mm256_setr_ps(sample_fx[0], sample_fx[0], sample_fx[0], sample_fx[0],
+                                         sample_fx[1], sample_fx[1], sample_fx[1], sample_fx[1]);
+  const __m256 lane_x23 = _mm256_setr_ps(sample_fx[2], sample_fx[2], sample_fx[2], sample_fx[2],
+                                         sample_fx[3], sample_fx[3], sample_fx[3], sample_fx[3]);
+  const __m256 lane_y01 = _mm256_setr_ps(sample_fy[0], sample_fy[0], sample_fy[0], sample_fy[0],
+                                         sample_fy[1], sample_fy[1], sample_fy[1], sample_fy[1]);
+  const __m256 lane_y23 = _mm256_setr_ps(sample_fy[2], sample_fy[2], sample_fy[2], sample_fy[2],
+                                         sample_fy[3], sample_fy[3], sample_fy[3], sample_fy[3]);
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m128 quarter = _mm_set1_ps(0.25f);
+  std::uint64_t drawn = 0;
+  for (int y = y0; y <= y1; ++y) {
+    auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(0, y));
+    const std::uint32_t* ids =
+        &tile_id[(static_cast<size_t>(y - tile_y0) * kTile + (x0 - tile_x0)) * 4];
+    const float center_y = static_cast<float>(y) + 0.5f;
+    const __m256 sample_y01 = _mm256_add_ps(_mm256_set1_ps(center_y), lane_y01);
+    const __m256 sample_y23 = _mm256_add_ps(_mm256_set1_ps(center_y), lane_y23);
+    for (int x = x0; x <= x1; ++x, ids += 4) {
+      if (ids[0] == background_id && ids[1] == background_id && ids[2] == background_id &&
+          ids[3] == background_id) {
+        out[x] = background;
+        continue;
+      }
+      ++drawn;
+      const float center_x = static_cast<float>(x) + 0.5f;
+      const ColorPlanes& p0 = planes[ids[0]];
+      const ColorPlanes& p1 = planes[ids[1]];
+      const ColorPlanes& p2 = planes[ids[2]];
+      const ColorPlanes& p3 = planes[ids[3]];
+      const __m256 cx = _mm256_set1_ps(center_x);
+      __m256 l01 = _mm256_add_ps(
+          two_lanes(p0.c.data(), p1.c.data()),
+          _mm256_add_ps(
+              _mm256_mul_ps(two_lanes(p0.dx.data(), p1.dx.data()), _mm256_add_ps(cx, lane_x01)),
+              _mm256_mul_ps(two_lanes(p0.dy.data(), p1.dy.data()), sample_y01)));
+      __m256 l23 = _mm256_add_ps(
+          two_lanes(p2.c.data(), p3.c.data()),
+          _mm256_add_ps(
+              _mm256_mul_ps(two_lanes(p2.dx.data(), p3.dx.data()), _mm256_add_ps(cx, lane_x23)),
+              _mm256_mul_ps(two_lanes(p2.dy.data(), p3.dy.data()), sample_y23)));
+      if (!(p0.affine & p1.affine & p2.affine & p3.affine)) [[unlikely]] {
+        // Perspective-correct planes: divide by lane 3 (exactly 1 for the affine ones).
+        l01 = _mm256_div_ps(l01, _mm256_permute_ps(l01, 0xff));
+        l23 = _mm256_div_ps(l23, _mm256_permute_ps(l23, 0xff));
+      }
+      l01 = _mm256_min_ps(_mm256_max_ps(l01, zero), one);
+      l23 = _mm256_min_ps(_mm256_max_ps(l23, zero), one);
+      const __m128 sum = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm256_castps256_ps128(l01), _mm256_extractf128_ps(l01, 1)),
+                     _mm256_castps256_ps128(l23)),
+          _mm256_extractf128_ps(l23, 1));
+      out[x] = pack_srgb_sse(*srgb, _mm_mul_ps(sum, quarter));
+    }
+  }
+  stats.pixels_shaded += drawn;
+}
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
 
 void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
   const int x0 = tile_x * kTile, y0 = tile_y * kTile;
@@ -755,15 +1251,14 @@ void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
     const size_t begin = (static_cast<size_t>(y - y0) * kTile + (rx0 - x0)) * samples;
     const size_t end = (static_cast<size_t>(y - y0) * kTile + (rx1 - x0) + 1) * samples;
     std::fill(tile_depth.begin() + begin, tile_depth.begin() + end, 1.0f);
-    std::fill(tile_color.begin() + begin, tile_color.begin() + end, background);
+    std::fill(tile_id.begin() + begin, tile_id.begin() + end, background_id);
   }
   for (const std::uint32_t index : bin) {
     const Setup& setup = setups[index];
     const int bx0 = std::max(x0, setup.min_x), by0 = std::max(y0, setup.min_y);
     const int bx1 = std::min(x1, setup.max_x), by1 = std::min(y1, setup.max_y);
-    (this->*rasterise)(setup, bx0, by0, bx1, by1, x0, y0);
+    (this->*rasterise)(index, bx0, by0, bx1, by1, x0, y0);
   }
-  // Resolve: a pixel whose samples agree is copied; others are averaged in linear light.
   for (int y = y0; y <= y1; ++y) {
     auto* out = reinterpret_cast<std::uint32_t*>(target.pixel(x0, y));
     if (y < ry0 || y > ry1) {
@@ -772,24 +1267,8 @@ void Renderer::Impl::raster_tile(int tile_x, int tile_y, Image& target) {
     }
     std::fill(out, out + (rx0 - x0), background);
     std::fill(out + (rx1 - x0 + 1), out + (x1 - x0 + 1), background);
-    const std::uint32_t* in =
-        &tile_color[(static_cast<size_t>(y - y0) * kTile + (rx0 - x0)) * samples];
-    if (samples == 1) {
-      std::copy(in, in + (rx1 - rx0 + 1), out + (rx0 - x0));
-      continue;
-    }
-    for (int x = rx0 - x0; x <= rx1 - x0; ++x, in += 4) {
-#if defined(__SSE2__)
-      // All four samples equal to the first: one compare of the vector with its broadcast.
-      const __m128i four = _mm_load_si128(reinterpret_cast<const __m128i*>(in));
-      const bool same =
-          _mm_movemask_epi8(_mm_cmpeq_epi32(four, _mm_shuffle_epi32(four, 0))) == 0xffff;
-#else
-      const bool same = in[0] == in[1] && in[0] == in[2] && in[0] == in[3];
-#endif
-      out[x] = same ? in[0] : average4_srgb(*srgb, in);
-    }
   }
+  (this->*resolve)(x0, y0, rx0, ry0, rx1, ry1, target);
 }
 
 void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOptions& options,
@@ -833,7 +1312,17 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
                   options.shininess, mesh.specular};
   r.srgb = &srgb_tables();
   r.cull_back_faces = options.cull_back_faces;
+#if defined(FAPX_RASTER_AVX512)
+  static const Simd cpu_simd = __builtin_cpu_supports("avx512f") ? Simd::kAvx512
+                               : __builtin_cpu_supports("avx2")  ? Simd::kAvx2
+                                                                 : Simd::kSse2;
+  r.simd = std::min(cpu_simd, options.max_simd);
+#endif
   r.background = pack_srgb(*r.srgb, options.background);
+  r.background_linear =
+      Eigen::Array4f(options.background.x(), options.background.y(), options.background.z(), 0.0f)
+          .max(0.0f)
+          .min(1.0f);
   if (r.samples == 1) {
     r.sample_dx[0] = r.sample_dy[0] = 0;
     r.sample_fx[0] = r.sample_fy[0] = 0;
@@ -846,54 +1335,64 @@ void Renderer::render(const Mesh& mesh, const Camera& camera, const RenderOption
     }
   }
   {
-    // One instance of the inner loop per sample count, shading mode and texturing.
-    static constexpr Impl::RasterFunction kInstances[2][2][2] = {
-        {{&Impl::raster_triangle<1, false, false>, &Impl::raster_triangle<1, false, true>},
-         {&Impl::raster_triangle<1, true, false>, &Impl::raster_triangle<1, true, true>}},
-        {{&Impl::raster_triangle<4, false, false>, &Impl::raster_triangle<4, false, true>},
-         {&Impl::raster_triangle<4, true, false>, &Impl::raster_triangle<4, true, true>}}};
-    r.rasterise = kInstances[r.samples == 4][r.per_pixel][r.textured];
+    // One instance of the inner loops per sample count (and, for the resolve, which shades,
+    // per shading mode and texturing).
+    r.rasterise = r.samples == 4 ? &Impl::raster_triangle<4> : &Impl::raster_triangle<1>;
+    static constexpr Impl::ResolveFunction kResolve[2][2][2] = {
+        {{&Impl::resolve_rect<1, false, false>, &Impl::resolve_rect<1, false, true>},
+         {&Impl::resolve_rect<1, true, false>, &Impl::resolve_rect<1, true, true>}},
+        {{&Impl::resolve_gouraud_4x, &Impl::resolve_rect<4, false, true>},
+         {&Impl::resolve_rect<4, true, false>, &Impl::resolve_rect<4, true, true>}}};
+    r.resolve = kResolve[r.samples == 4][r.per_pixel][r.textured];
+#if defined(FAPX_RASTER_AVX512)
+    if (r.resolve == &Impl::resolve_gouraud_4x && r.simd == Simd::kAvx512) {
+      r.resolve = &Impl::resolve_gouraud_4x_avx512;
+    } else if (r.resolve == &Impl::resolve_gouraud_4x && r.simd == Simd::kAvx2) {
+      r.resolve = &Impl::resolve_gouraud_4x_avx2;
+    }
+#endif
   }
   if (target.width != r.width || target.height != r.height) target = Image(r.width, r.height);
   r.bins.resize(static_cast<size_t>(r.tiles_x) * r.tiles_y);
   for (auto& bin : r.bins) bin.clear();
   r.setups.clear();
+  r.color_planes.clear();
 
   r.vertex_stage(mesh, camera, options);
 
   const float guard_x = kGuardBandPixels * 2.0f / static_cast<float>(r.width);
   const float guard_y = kGuardBandPixels * 2.0f / static_cast<float>(r.height);
   constexpr unsigned kClipMask = (1u << kClipPlaneCount) - 1;
+  // Outcodes and the projection once per vertex (a vertex is shared by about six triangles).
+  r.outcodes.resize(n);
+  r.screen.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    r.outcodes[i] = outcode(r.clip[i], guard_x, guard_y);
+    if ((r.outcodes[i] & kClipMask) == 0) r.screen[i] = r.project(r.clip[i]);
+  }
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& indices = mesh.triangles[t];
-    const unsigned c0 = outcode(r.clip[indices[0]], guard_x, guard_y);
-    const unsigned c1 = outcode(r.clip[indices[1]], guard_x, guard_y);
-    const unsigned c2 = outcode(r.clip[indices[2]], guard_x, guard_y);
+    const unsigned c0 = r.outcodes[indices[0]];
+    const unsigned c1 = r.outcodes[indices[1]];
+    const unsigned c2 = r.outcodes[indices[2]];
     if (c0 & c1 & c2) continue;  // wholly outside one plane
     const unsigned crossing = (c0 | c1 | c2) & kClipMask;
-    if (options.cull_back_faces && crossing == 0) {
-      // Cull in clip space before setup: the sign of the projected area (w > 0 here).
-      const Eigen::Vector4f& a = r.clip[indices[0]];
-      const Eigen::Vector4f& b = r.clip[indices[1]];
-      const Eigen::Vector4f& c = r.clip[indices[2]];
-      const float ax = a.x() / a.w(), ay = a.y() / a.w();
-      const float area =
-          (b.x() / b.w() - ax) * (c.y() / c.w() - ay) - (b.y() / b.w() - ay) * (c.x() / c.w() - ax);
-      if (area <= 0) continue;
-    }
     if (crossing) {
       r.clip_and_add(static_cast<std::uint32_t>(t), mesh, crossing, guard_x, guard_y);
     } else {
-      std::array<ClipVertex, 3> vertices;
-      for (int i = 0; i < 3; ++i) {
-        vertices[i].position = r.clip[indices[i]];
-        vertices[i].weights = Eigen::Vector3f::Unit(i);
-      }
-      r.add_triangle(vertices, static_cast<std::uint32_t>(t), mesh, false);
+      // Culling (by the sign of the snapped area) comes first in the setup.
+      r.add_screen_triangle({r.screen[indices[0]], r.screen[indices[1]], r.screen[indices[2]]},
+                            nullptr, static_cast<std::uint32_t>(t), mesh);
     }
   }
   r.stats.triangles_submitted = mesh.triangles.size();
   r.stats.triangles_rasterised = r.setups.size();
+  r.background_id = static_cast<std::uint32_t>(r.setups.size());
+  ColorPlanes background_planes{};
+  for (int c = 0; c < 3; ++c) background_planes.c[c] = r.background_linear[c];
+  background_planes.c[3] = 1.0f;  // the divisor lane, as in every affine plane
+  background_planes.affine = true;
+  r.color_planes.push_back(background_planes);
   for (int ty = 0; ty < r.tiles_y; ++ty) {
     for (int tx = 0; tx < r.tiles_x; ++tx) r.raster_tile(tx, ty, target);
   }

@@ -2,8 +2,9 @@
 //
 // Pipeline: vertex stage (model -> clip space, per-vertex lighting) -> clipping in clip space
 // (near, far and a guard band) -> triangle setup (fixed-point edge functions, top-left fill
-// rule, attribute planes) -> binning into 32x32 tiles -> per tile: multisampled coverage and
-// depth test, shading once per pixel, resolve into the image. No GPU API, no globals.
+// rule, attribute planes) -> binning into 64x64 tiles -> per tile: multisampled coverage and
+// depth test into a buffer of depth and triangle index per sample, then the resolve shades
+// what is visible into the image. No GPU API, no globals.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +30,8 @@ enum class Shading : std::uint8_t {
   kPerPixel,   // Phong: normals and positions interpolated, lighting at each pixel
 };
 
+enum class Simd : std::uint8_t { kSse2, kAvx2, kAvx512 };  // x86-64 vector extensions
+
 struct RenderOptions {
   int width = 640;
   int height = 480;
@@ -39,13 +42,17 @@ struct RenderOptions {
   float shininess = 24.0f;                            // Blinn-Phong exponent
   Shading shading = Shading::kPerVertex;
   bool cull_back_faces = true;  // false: both sides drawn, back sides lit from behind
+  // The widest vector loops the renderer may use; it takes the widest the CPU has up to this
+  // (the tests compare them: the images agree).
+  Simd max_simd = Simd::kAvx512;
 };
 
 // What the last frame cost; the benchmark prints these.
 struct RenderStats {
   std::uint64_t triangles_submitted = 0;
   std::uint64_t triangles_rasterised = 0;  // after culling and clipping (clipped pieces count)
-  std::uint64_t pixels_shaded = 0;         // shading runs (once per pixel per triangle)
+  std::uint64_t pixels_shaded = 0;         // pixels drawn (not background), each shaded once
+                                           // (the default case shades each of its samples)
 };
 
 // View and projection matrices (right-handed view, camera looks along -z; depth 0 at the

@@ -410,6 +410,58 @@ TEST(Rasteriser, ScalarAndSimdPathsCoverTheSameSamples) {
   EXPECT_GT(partial, 100);
 }
 
+// Small triangles take an AVX-512 or AVX2 loop where the CPU has it, else the SSE2 loop:
+// overlapping triangles at distinct depths, at an odd size (rows end inside a vector), must
+// give the same image each way.
+TEST(Rasteriser, VectorLoopsOfEveryWidthGiveTheSameImage) {
+  constexpr int kW = 97, kH = 61;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<float> x(-4.0f, kW + 4.0f), y(-4.0f, kH + 4.0f), size(1.0f, 9.0f);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Mesh mesh;
+  for (int i = 0; i < 400; ++i) {
+    const float cx = x(random), cy = y(random), r = size(random);
+    // Each triangle in its own slab of depth (no ties), tilted within it, some enough for
+    // perspective-correct colour planes, some not.
+    const float slab = -0.01f * static_cast<float>(i), tilt = 0.009f * unit(random);
+    const float a = 6.2832f * unit(random);
+    int k = 0;
+    auto corner = [&](float angle) {
+      const float depth = slab - tilt * static_cast<float>(k++) / 2.0f;
+      return world_at_pixel(cx + r * std::cos(angle), cy + r * std::sin(angle), kW, kH, depth);
+    };
+    // Counter-clockwise on screen with y up: angles decreasing in y-down pixel space.
+    const Eigen::Vector3f p0 = corner(a), p1 = corner(a - 2.0f), p2 = corner(a - 4.0f);
+    add_flat_triangle(mesh, p0, p1, p2, kWhite);
+    // A colour per vertex, so that the colour varies across each triangle.
+    for (size_t v = mesh.colors.size() - 3; v < mesh.colors.size(); ++v) {
+      mesh.colors[v] = Eigen::Vector3f(unit(random), unit(random), unit(random));
+    }
+  }
+  RenderOptions options = flat_options(kW, kH, 4);
+  options.max_simd = Simd::kSse2;
+  const Image sse2 = render(mesh, Camera{}, options);
+  int drawn = 0;
+  for (int py = 0; py < kH; ++py) {
+    for (int px = 0; px < kW; ++px) drawn += !is_background(sse2, px, py);
+  }
+  EXPECT_GT(drawn, kW * kH / 2);
+  int compared = 0;
+#if defined(__x86_64__) && defined(__GNUC__)
+  const bool has_avx2 = __builtin_cpu_supports("avx2"),
+             has_avx512 = __builtin_cpu_supports("avx512f");
+  for (const auto& [simd, present] :
+       {std::pair{Simd::kAvx2, has_avx2}, std::pair{Simd::kAvx512, has_avx512}}) {
+    if (!present) continue;
+    options.max_simd = simd;
+    EXPECT_EQ(render(mesh, Camera{}, options).rgba, sse2.rgba)
+        << (simd == Simd::kAvx2 ? "AVX2" : "AVX-512");
+    ++compared;
+  }
+#endif
+  if (compared == 0) GTEST_SKIP() << "this CPU has neither AVX2 nor AVX-512F: nothing to compare";
+}
+
 TEST(Rasteriser, ReusedRendererGivesTheSameImage) {
   Mesh mesh;
   add_flat_triangle(mesh, world_at_pixel(1, 1, 40, 30), world_at_pixel(3, 28, 40, 30),
