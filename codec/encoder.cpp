@@ -107,6 +107,7 @@ struct StreamEncoder::Impl {
     syntax.mask = frame.mask;
     syntax.viseme = frame.viseme;
     syntax.expression = frame.expression;
+    search->begin_frame();
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
       if (syntax.region[k].active) choose_region(k, frame, frame_number);

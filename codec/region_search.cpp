@@ -39,6 +39,40 @@ inline double rough_log2(double x) {
 
 }  // namespace
 
+std::uint32_t int_cost_floor_q8(const IntModel& model) {
+  // int(v) (spec/entropy-coding.md): nonzero flag; then sign, magnitude class k in unary,
+  // its top mantissa bit and k - 1 bypass bits. Classes are tried upwards while the unary
+  // prefix alone is still below the cheapest: every larger class costs at least that.
+  std::uint32_t best = bit_cost_q8(model.nonzero, 0);
+  const std::uint32_t head =
+      bit_cost_q8(model.nonzero, 1) +
+      std::min(bit_cost_q8(model.negative, 0), bit_cost_q8(model.negative, 1));
+  std::uint32_t prefix = head;
+  for (int k = 0; k <= wire::kMaxIntClass && prefix < best; ++k) {
+    const auto ctx = static_cast<std::size_t>(class_context(k));
+    std::uint32_t cost = prefix;
+    if (k < wire::kMaxIntClass) cost += bit_cost_q8(model.more[ctx], 0);
+    if (k > 0) {
+      cost += std::min(bit_cost_q8(model.mantissa_top[ctx], 0),
+                       bit_cost_q8(model.mantissa_top[ctx], 1)) +
+              static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
+    }
+    best = std::min(best, cost);
+    prefix += bit_cost_q8(model.more[ctx], 1);
+  }
+  return best;
+}
+
+std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
+                                     const IntModel& model) {
+  Floor& f = floors_[slot][mode][ctx];
+  if (f.epoch != epoch_) {
+    f.epoch = epoch_;
+    f.bits = int_cost_floor_q8(model);
+  }
+  return f.bits;
+}
+
 RegionSearch::RegionSearch(const CodingParams& params) : params_(&params) {
   max_abs_ratio_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
@@ -84,16 +118,14 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     sum_y2_ += y_[m] * y_[m];
   }
   full_mask_ = count_ == region_->faps.size();
-  // Whatever the value, the nonzero flag is coded: its cheaper side bounds each residual.
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
-    const BitModel& s_nz = spatial_model_[m]->nonzero;
-    const BitModel& t_nz = temporal_model_[m]->nonzero;
-    spatial_floor_[m] =
-        spatial_floor_[m + 1] + std::min(bit_cost_q8(s_nz, 0), bit_cost_q8(s_nz, 1));
-    temporal_floor_[m] =
-        temporal_floor_[m + 1] + std::min(bit_cost_q8(t_nz, 0), bit_cost_q8(t_nz, 1));
+    const std::size_t i = fap_i_[m];
+    const std::size_t slot = model_slot(i);
+    const std::size_t ctx = state.prev_delta_ctx[i];
+    spatial_floor_[m] = spatial_floor_[m + 1] + floor_of(slot, 0, ctx, *spatial_model_[m]);
+    temporal_floor_[m] = temporal_floor_[m + 1] + floor_of(slot, 1, ctx, *temporal_model_[m]);
   }
 }
 
@@ -255,25 +287,19 @@ RegionDecision RegionSearch::fallback(std::array<std::int64_t, kFapCount>& coded
   return d;
 }
 
-RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
-  // Every (candidate, rep, mode class) is an item with a fixed index; the cheapest item
-  // wins, the first of equals. Items are priced against the cheapest so far and dropped as
-  // soon as they cannot beat it, so the one most likely to win is priced first.
-  struct Pair {
-    std::uint64_t base = 0;  // pattern index + rep_level bits
-    bool valid = false;
-  };
-  std::array<Pair, kMaxCandidates * kMaxReps> pairs{};
-
-  // Estimates, only to pick the first item: residual energy in steps^2 from the pattern
-  // sums, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
-  std::size_t first = SIZE_MAX;
+void RegionSearch::screen_items() {
+  // Every (candidate, rep, mode class) is an item with a fixed index. Its residual bits are
+  // estimated from the residual energy in steps^2, which the pattern sums give without a
+  // pass over the FAPs, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
+  first_item_ = SIZE_MAX;
   double first_estimate = std::numeric_limits<double>::infinity();
+  std::array<double, kMaxItems> estimate_q8{};
   const double per_fap = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
   const double fap_q8 = 128.0 * static_cast<double>(count_);
-  auto estimate = [&](double energy) {
+  auto residual_q8 = [&](double energy) {
     return fap_q8 * rough_log2(1.0 + 17.08 * std::max(energy, 0.0) * per_fap);
   };
+  item_allowed_.fill(false);
   for (std::size_t c = 0; c < cand_count_; ++c) {
     const Candidate& cand = cand_[c];
     double num = 0, den = 0;                     // spatial: sum r y, sum r^2
@@ -296,33 +322,50 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
     }
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
-      Pair& pair = pairs[c * kMaxReps + r];
-      pair.valid = in_range(cand, rep);
-      if (!pair.valid) continue;
-      pair.base = cand.pattern_cost + rep_cost(cand, rep);
+      const std::size_t pair = c * kMaxReps + r;
+      pair_valid_[pair] = in_range(cand, rep);
+      if (!pair_valid_[pair]) continue;
+      pair_base_[pair] = cand.pattern_cost + rep_cost(cand, rep);
       const double rep_d = static_cast<double>(rep);
       const double spatial_energy = sum_y2_ - 2 * rep_d * num + rep_d * rep_d * den;
-      const double s =
-          static_cast<double>(pair.base + mode_spatial_cost_) + estimate(spatial_energy);
-      const std::size_t item = (c * kMaxReps + r) * 2;
-      if (s < first_estimate) {
-        first_estimate = s;
-        first = item;
+      const std::size_t item = 2 * pair;
+      estimate_q8[item] =
+          static_cast<double>(pair_base_[pair] + mode_spatial_cost_) + residual_q8(spatial_energy);
+      if (estimate_q8[item] < first_estimate) {
+        first_estimate = estimate_q8[item];
+        first_item_ = item;
       }
       if (intra_) continue;
       const double motion_d = static_cast<double>(rep - prev_rep_);
       const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
                                      y2_new - 2 * rep_d * ry_new + rep_d * rep_d * den_new;
-      const double t =
-          static_cast<double>(pair.base + mode_temporal_cost_) + estimate(temporal_energy);
-      if (t < first_estimate) {
-        first_estimate = t;
-        first = item + 1;
+      estimate_q8[item + 1] = static_cast<double>(pair_base_[pair] + mode_temporal_cost_) +
+                              residual_q8(temporal_energy);
+      if (estimate_q8[item + 1] < first_estimate) {
+        first_estimate = estimate_q8[item + 1];
+        first_item_ = item + 1;
       }
     }
   }
-  if (first == SIZE_MAX) return fallback(coded);
+  // Items estimated far above the cheapest estimate are not priced at all.
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
+      const std::size_t pair = c * kMaxReps + r;
+      if (!pair_valid_[pair]) continue;
+      item_allowed_[2 * pair] = estimate_q8[2 * pair] <= first_estimate + kScreenMarginQ8;
+      item_allowed_[2 * pair + 1] =
+          !intra_ && estimate_q8[2 * pair + 1] <= first_estimate + kScreenMarginQ8;
+    }
+  }
+}
 
+RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
+  // The cheapest allowed item wins, the first of equals. Items are priced against the
+  // cheapest so far and dropped as soon as they cannot beat it, so the one estimated
+  // cheapest is priced first.
+  screen_items();
+  if (first_item_ == SIZE_MAX) return fallback(coded);
+  const std::size_t first = first_item_;
   std::uint64_t best_cost = kPruned;
   std::size_t best_item = SIZE_MAX;
   RegionSyntax best_syntax;
@@ -331,17 +374,16 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
   auto price = [&](std::size_t item) {
     const std::size_t c = item / (2 * kMaxReps);
     const std::size_t r = (item / 2) % kMaxReps;
-    const Pair& pair = pairs[c * kMaxReps + r];
+    const std::uint64_t base = pair_base_[item / 2];
     // A lower index wins a tie: it may cost as much as the best so far.
     const std::uint64_t limit =
         best_item == SIZE_MAX ? kPruned : best_cost + (item < best_item ? 1 : 0);
-    if (pair.base >= limit) return;
+    if (base >= limit) return;
     const Candidate& cand = cand_[c];
     const std::int64_t rep = cand.reps[r];
     int mode = wire::kResidualTemporal;
-    const std::uint64_t cost = item % 2 == 0
-                                   ? price_spatial(cand, rep, pair.base, limit, work, mode)
-                                   : price_temporal(cand, rep, pair.base, limit, work);
+    const std::uint64_t cost = item % 2 == 0 ? price_spatial(cand, rep, base, limit, work, mode)
+                                             : price_temporal(cand, rep, base, limit, work);
     if (cost >= limit) return;
     best_cost = cost;
     best_item = item;
@@ -351,10 +393,9 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
   price(first);
   for (std::size_t c = 0; c < cand_count_; ++c) {
     for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
-      if (!pairs[c * kMaxReps + r].valid) continue;
       const std::size_t item = (c * kMaxReps + r) * 2;
-      if (item != first) price(item);
-      if (!intra_ && item + 1 != first) price(item + 1);
+      if (item != first && item_allowed_[item]) price(item);
+      if (item + 1 != first && item_allowed_[item + 1]) price(item + 1);
     }
   }
   // A "none" may be one the rule of choose_in_order() passes over; only that order knows.
@@ -378,16 +419,20 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
     const Candidate& cand = cand_[c];
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
-      if (!in_range(cand, rep)) continue;
-      const std::uint64_t base = cand.pattern_cost + rep_cost(cand, rep);
+      const std::size_t pair = c * kMaxReps + r;
+      const bool spatial_allowed = item_allowed_[2 * pair];
+      const bool temporal_allowed = item_allowed_[2 * pair + 1];
+      if (!spatial_allowed && !temporal_allowed) continue;
+      const std::uint64_t base = pair_base_[pair];
       if (base >= best_cost) continue;
       const std::uint64_t budget = best_cost - base;
       const double rep_d = static_cast<double>(rep);
       const double motion_d = static_cast<double>(rep - prev_rep_);
       bool dropped = false;
       bool all_zero = true;
-      std::uint64_t spatial_bits = 0;
-      std::uint64_t temporal_bits = intra_ ? budget : 0;
+      // A mode not allowed starts at the budget: it never wins, and never keeps a pair.
+      std::uint64_t spatial_bits = spatial_allowed ? 0 : budget;
+      std::uint64_t temporal_bits = temporal_allowed ? 0 : budget;
       for (std::size_t m = 0; m < count_; ++m) {
         if ((spatial_bits >= budget && temporal_bits >= budget) ||
             (!all_zero && spatial_bits + spatial_floor_[m] >= budget &&
@@ -408,13 +453,13 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
       if (dropped) continue;
       const std::uint64_t first_cost =
           all_zero ? base + mode_none_cost_ : base + mode_spatial_cost_ + spatial_bits;
-      if (first_cost < best_cost) {
+      if (spatial_allowed && first_cost < best_cost) {
         best_cost = first_cost;
         best_syntax = RegionSyntax{true, cand.pattern, rep,
                                    all_zero ? wire::kResidualNone : wire::kResidualSpatial};
         std::copy_n(spatial.begin(), count_, best);
       }
-      if (!intra_ && base + mode_temporal_cost_ + temporal_bits < best_cost) {
+      if (temporal_allowed && base + mode_temporal_cost_ + temporal_bits < best_cost) {
         best_cost = base + mode_temporal_cost_ + temporal_bits;
         best_syntax = RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal};
         std::copy_n(temporal.begin(), count_, best);
@@ -470,6 +515,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
   gather(state, k, in);
   make_candidates(k, in);
   const bool patterns_only = params_->patterns_only;
+  if (!patterns_only) screen_items();
   std::uint64_t best_cost = kPruned;
   RegionSyntax best_syntax;
   std::array<std::int64_t, kFapCount> best{};
@@ -519,6 +565,11 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
         temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
         if (m + 1 < count_) temporal_lead = temporal_bits;
       }
+      const std::size_t pair = c * kMaxReps + r;
+      if (!patterns_only && ok != pair_valid_[pair]) {
+        // The search's range test disagrees with round_level(): no decision can match.
+        return RegionDecision{RegionSyntax{true, -1, 0, wire::kResidualNone}, 0};
+      }
       if (!ok) continue;
       if (patterns_only) {
         const std::array<std::int64_t, kFapCount> zeros{};
@@ -526,14 +577,18 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualNone}, zeros);
         continue;
       }
-      if (all_zero) {
+      const bool spatial_allowed = item_allowed_[2 * pair];
+      const bool temporal_allowed = item_allowed_[2 * pair + 1];
+      if (!spatial_allowed) {
+        // Screened out.
+      } else if (all_zero) {
         // The rule of choose_in_order(): "none" is passed over when, before the last FAP,
         // the spatial bits of the zeros and the temporal bits both reach the cheapest
         // choice so far (in candidate order) less this pair's pattern and rep bits.
         bool passed_over = false;
         if (best_cost != kPruned && base < best_cost && count_ >= 2) {
           const std::uint64_t budget = best_cost - base;
-          passed_over = spatial_lead >= budget && (intra_ || temporal_lead >= budget);
+          passed_over = spatial_lead >= budget && (!temporal_allowed || temporal_lead >= budget);
         }
         if (!passed_over)
           consider(base + mode_none_cost_,
@@ -542,7 +597,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
         consider(base + mode_spatial_cost_ + spatial_bits,
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualSpatial}, spatial);
       }
-      if (!intra_) {
+      if (temporal_allowed) {
         consider(base + mode_temporal_cost_ + temporal_bits,
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal}, temporal);
       }

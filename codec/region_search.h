@@ -30,10 +30,16 @@ struct RegionDecision {
   std::uint64_t cost_q8 = 0;
 };
 
+// The least int_cost_q8(model, v) over every v: the bound the search prunes with.
+std::uint32_t int_cost_floor_q8(const IntModel& model);
+
 class RegionSearch {
  public:
   // Precomputes, per pattern, what the pruning needs. params must outlive the search.
   explicit RegionSearch(const CodingParams& params);
+
+  // Call before the regions of each frame: the models may have changed since the last.
+  void begin_frame() { ++epoch_; }
 
   // Chooses the syntax of active region k and writes its residuals into coded[i] for the
   // masked FAPs of the region (left untouched in patterns-only streams).
@@ -47,6 +53,11 @@ class RegionSearch {
  private:
   static constexpr std::size_t kMaxCandidates = 3;
   static constexpr std::size_t kMaxReps = 7;
+  static constexpr std::size_t kMaxItems = 2 * kMaxCandidates * kMaxReps;
+  // Items whose estimated price exceeds the cheapest estimate by more than this (1/256
+  // bit) are not priced. Measured (codec_rates, codec_speed): 16 bits leaves the rates
+  // within 0.3% either way and halves the items priced on noisy tracks.
+  static constexpr double kScreenMarginQ8 = 16 * 256;
 
   // A pattern worth pricing, with the rep levels to try for it (distinct, in try order).
   struct Candidate {
@@ -71,12 +82,24 @@ class RegionSearch {
                               std::uint64_t limit, std::int64_t* residual, int& mode) const;
   std::uint64_t price_temporal(const Candidate& cand, std::int64_t rep, std::uint64_t base,
                                std::uint64_t limit, std::int64_t* residual) const;
+  // Validity, base price and estimate of every item; which are priced, which first.
+  void screen_items();
   RegionDecision choose_bounded(std::array<std::int64_t, kFapCount>& coded);
   RegionDecision choose_in_order(std::array<std::int64_t, kFapCount>& coded);
   RegionDecision choose_patterns_only();
   RegionDecision fallback(std::array<std::int64_t, kFapCount>& coded);
 
+  // The floor of one residual model, computed once per frame.
+  std::uint32_t floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
+                         const IntModel& model);
+
   const CodingParams* params_;
+  std::uint64_t epoch_ = 1;
+  struct Floor {
+    std::uint64_t epoch = 0;
+    std::uint32_t bits = 0;
+  };
+  std::array<std::array<std::array<Floor, kPlainContexts>, 2>, kModelSlots> floors_{};
   std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
 
   // Per region being chosen.
@@ -102,12 +125,18 @@ class RegionSearch {
   std::array<bool, kFapCount> has_prev_{};
   std::array<const IntModel*, kFapCount> spatial_model_{};
   std::array<const IntModel*, kFapCount> temporal_model_{};
-  // [m]: a lower bound of the residual bits of masked FAPs m.. (nonzero flags), per mode.
+  // [m]: a lower bound of the residual bits of masked FAPs m.., per mode.
   std::array<std::uint64_t, kFapCount + 1> spatial_floor_{};
   std::array<std::uint64_t, kFapCount + 1> temporal_floor_{};
   double sum_y2_ = 0;
   std::array<Candidate, kMaxCandidates> cand_{};
   std::size_t cand_count_ = 0;
+  // Per (candidate, rep) pair (index c x kMaxReps + r) and per item (2 x pair + 0 for
+  // spatial or none, + 1 for temporal), from screen_items().
+  std::array<bool, kMaxCandidates * kMaxReps> pair_valid_{};
+  std::array<std::uint64_t, kMaxCandidates * kMaxReps> pair_base_{};  // pattern + rep bits
+  std::array<bool, kMaxItems> item_allowed_{};
+  std::size_t first_item_ = SIZE_MAX;
   // Residual buffers: the one being priced and the cheapest so far.
   std::array<std::int64_t, kFapCount> work_{};
   std::array<std::int64_t, kFapCount> best_{};
