@@ -10,6 +10,7 @@
 
 #include "codec/codec.h"
 #include "codec/encoder.h"
+#include "codec/region_search.h"
 #include "codec_test_support.h"
 #include "common/test_data.h"
 #include "core/error.h"
@@ -17,6 +18,33 @@
 
 namespace fapx {
 namespace {
+
+// The pruning floor is the least price of an integer: never above any value's price, and
+// reached by some value.
+TEST(RegionSearch, IntCostFloorIsTheLeastPriceOfAnyValue) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> p0(64, 65472);
+  auto random_model = [&] {
+    codec::IntModel model;
+    model.nonzero.p0 = static_cast<std::uint16_t>(p0(rng));
+    model.negative.p0 = static_cast<std::uint16_t>(p0(rng));
+    for (auto& bit : model.more) bit.p0 = static_cast<std::uint16_t>(p0(rng));
+    for (auto& bit : model.mantissa_top) bit.p0 = static_cast<std::uint16_t>(p0(rng));
+    return model;
+  };
+  for (int trial = 0; trial < 60; ++trial) {
+    codec::IntModel model = random_model();
+    if (trial % 3 == 1) model.nonzero.p0 = 65000;  // zero almost certain
+    if (trial % 3 == 2) model.nonzero.p0 = 200;    // zero almost never
+    const std::uint32_t floor = codec::int_cost_floor_q8(model);
+    std::uint32_t least = UINT32_MAX;
+    for (std::int64_t v = -(1 << 16); v <= (1 << 16); ++v)
+      least = std::min(least, codec::int_cost_q8(model, v));
+    for (std::int64_t v : {std::int64_t{1} << 40, -(std::int64_t{1} << 45)})
+      least = std::min(least, codec::int_cost_q8(model, v));
+    EXPECT_EQ(floor, least) << "trial " << trial;
+  }
+}
 
 // Encodes with every decision checked against the exhaustive pricing (throws on a
 // difference); returns the stream.
