@@ -75,10 +75,18 @@ std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::si
 
 RegionSearch::RegionSearch(const CodingParams& params) : params_(&params) {
   max_abs_ratio_.resize(params.regions.size());
+  ratio_by_fap_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
-    for (const PatternTable& pattern : params.regions[k].patterns) {
+    const RegionTable& region = params.regions[k];
+    const std::size_t n = region.patterns.size();
+    ratio_by_fap_[k].resize(region.faps.size() * n);
+    for (std::size_t p = 0; p < n; ++p) {
+      const PatternTable& pattern = region.patterns[p];
       double m = 0;
-      for (double r : pattern.ratio) m = std::max(m, std::fabs(r));
+      for (std::size_t j = 0; j < pattern.ratio.size(); ++j) {
+        m = std::max(m, std::fabs(pattern.ratio[j]));
+        ratio_by_fap_[k][j * n + p] = pattern.ratio[j];
+      }
       max_abs_ratio_[k].push_back(m);
     }
   }
@@ -91,6 +99,10 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   prev_rep_ = state.prev_rep[k];
   predicted_rep_ = rep_prediction(state, k);
   prev_pattern_ = state.prev_pattern[k];
+  if (!intra_) {
+    predicted_rep_cost_ = int_cost_q8(models_->rep_delta, 0);
+    prev_rep_cost_ = int_cost_q8(models_->rep_delta, prev_rep_ - predicted_rep_);
+  }
   const auto mode_ctx = static_cast<std::size_t>(state.prev_mode[k] + 1);
   const std::uint32_t coded_cost = bit_cost_q8(models_->mode_coded[mode_ctx], 1);
   mode_none_cost_ = bit_cost_q8(models_->mode_coded[mode_ctx], 0);
@@ -140,13 +152,24 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   std::array<Projection, 3> best{};
   std::size_t kept = 0;
   const int n = static_cast<int>(region_->patterns.size());
+  const auto patterns = static_cast<std::size_t>(n);
+  if (full_mask_) {
+    // FAP by FAP over all patterns at once (the table is by FAP, then pattern): each
+    // pattern's sum is added up in the same order as one pattern at a time.
+    std::fill_n(projection_num_.begin(), patterns, 0.0);
+    const double* row = ratio_by_fap_[k].data();
+    for (std::size_t m = 0; m < count_; ++m, row += patterns) {
+      const double y = y_[m];
+      for (std::size_t p = 0; p < patterns; ++p) projection_num_[p] += row[p] * y;
+    }
+  }
   for (int p = 0; p < n; ++p) {
     const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(p)];
     const double* ratio = pattern.ratio.data();
     double num = 0;
     double den = 0;
     if (full_mask_) {
-      for (std::size_t m = 0; m < count_; ++m) num += ratio[m] * y_[m];
+      num = projection_num_[static_cast<std::size_t>(p)];
       den = pattern.norm2;  // the same sum, in the same order
     } else {
       for (std::size_t m = 0; m < count_; ++m) {
@@ -228,8 +251,11 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
 }
 
 std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) const {
-  return intra_ ? int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep)
-                : int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  if (intra_) return int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep);
+  // The prediction and the previous rep level are tried for every candidate.
+  if (rep == predicted_rep_) return predicted_rep_cost_;
+  if (rep == prev_rep_) return prev_rep_cost_;
+  return int_cost_q8(models_->rep_delta, rep - predicted_rep_);
 }
 
 std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t rep,

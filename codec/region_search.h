@@ -101,6 +101,8 @@ class RegionSearch {
   };
   std::array<std::array<std::array<Floor, kPlainContexts>, 2>, kModelSlots> floors_{};
   std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
+  std::vector<std::vector<double>> ratio_by_fap_;   // [region][fap j x patterns + pattern]
+  std::array<double, wire::kMaxPatternsPerRegion> projection_num_{};
 
   // Per region being chosen.
   const RegionTable* region_ = nullptr;
@@ -109,6 +111,8 @@ class RegionSearch {
   std::int64_t prev_rep_ = 0;
   std::int64_t predicted_rep_ = 0;
   int prev_pattern_ = -1;
+  std::uint32_t predicted_rep_cost_ = 0;  // inter frames: rep_level bits of those two
+  std::uint32_t prev_rep_cost_ = 0;
   std::uint32_t mode_none_cost_ = 0;
   std::uint32_t mode_spatial_cost_ = 0;
   std::uint32_t mode_temporal_cost_ = 0;
