@@ -130,6 +130,8 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     sum_y2_ += y_[m] * y_[m];
   }
   full_mask_ = count_ == region_->faps.size();
+  held_bits_known_ = false;
+  held_bits_floor_ = 0;
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
@@ -286,9 +288,19 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
 
 std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t rep,
                                            std::uint64_t base, std::uint64_t limit,
-                                           std::int64_t* residual) const {
-  std::uint64_t bits = base + mode_temporal_cost_;
-  if (bits + temporal_floor_[0] >= limit) return kPruned;
+                                           std::int64_t* residual) {
+  const std::uint64_t head = base + mode_temporal_cost_;
+  if (head + temporal_floor_[0] >= limit) return kPruned;
+  // No rep motion and a previous level for every FAP: the residual is the same whatever
+  // the pattern, so its bits are priced once per region (or bounded, once pruned).
+  const bool held = rep == prev_rep_ && all_have_prev_;
+  if (held && held_bits_known_) {
+    if (head + held_bits_ >= limit) return kPruned;
+    for (std::size_t m = 0; m < count_; ++m) residual[m] = target_[m] - held_[m];
+    return head + held_bits_;
+  }
+  if (held && head + held_bits_floor_ >= limit) return kPruned;
+  std::uint64_t bits = head;
   const double rep_d = static_cast<double>(rep);
   const double motion_d = static_cast<double>(rep - prev_rep_);
   for (std::size_t m = 0; m < count_; ++m) {
@@ -298,7 +310,14 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
     const std::int64_t v = target_[m] - prediction;
     residual[m] = v;
     bits += int_cost_q8(*temporal_model_[m], v);
-    if (bits + temporal_floor_[m + 1] >= limit) return kPruned;
+    if (bits + temporal_floor_[m + 1] >= limit) {
+      if (held) held_bits_floor_ = std::max(held_bits_floor_, bits + temporal_floor_[m + 1] - head);
+      return kPruned;
+    }
+  }
+  if (held) {
+    held_bits_known_ = true;
+    held_bits_ = bits - head;
   }
   return bits;
 }

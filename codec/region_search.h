@@ -81,7 +81,7 @@ class RegionSearch {
   std::uint64_t price_spatial(const Candidate& cand, std::int64_t rep, std::uint64_t base,
                               std::uint64_t limit, std::int64_t* residual, int& mode) const;
   std::uint64_t price_temporal(const Candidate& cand, std::int64_t rep, std::uint64_t base,
-                               std::uint64_t limit, std::int64_t* residual) const;
+                               std::uint64_t limit, std::int64_t* residual);
   // Validity, base price and estimate of every item; which are priced, which first.
   void screen_items();
   RegionDecision choose_bounded(std::array<std::int64_t, kFapCount>& coded);
@@ -133,6 +133,11 @@ class RegionSearch {
   std::array<std::uint64_t, kFapCount + 1> spatial_floor_{};
   std::array<std::uint64_t, kFapCount + 1> temporal_floor_{};
   double sum_y2_ = 0;
+  // Temporal residual bits with no rep motion (the same for every pattern when every FAP
+  // has a previous level): exact once priced in full, else a lower bound.
+  bool held_bits_known_ = false;
+  std::uint64_t held_bits_ = 0;
+  std::uint64_t held_bits_floor_ = 0;
   std::array<Candidate, kMaxCandidates> cand_{};
   std::size_t cand_count_ = 0;
   // Per (candidate, rep) pair (index c x kMaxReps + r) and per item (2 x pair + 0 for
