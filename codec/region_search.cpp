@@ -345,12 +345,30 @@ void RegionSearch::screen_items() {
     return fap_q8 * rough_log2(1.0 + 17.08 * std::max(energy, 0.0) * per_fap);
   };
   item_allowed_.fill(false);
+  // Every FAP masked and with a previous level (the usual case): the projection's sums
+  // serve, and the sum of squared held differences is the same for every candidate.
+  const bool usual = full_mask_ && all_have_prev_;
+  double usual_d2 = 0;
+  if (usual) {
+    for (std::size_t m = 0; m < count_; ++m) {
+      const double d = y_[m] - static_cast<double>(held_[m]);
+      usual_d2 += d * d;
+    }
+  }
   for (std::size_t c = 0; c < cand_count_; ++c) {
     const Candidate& cand = cand_[c];
     double num = 0, den = 0;                     // spatial: sum r y, sum r^2
     double d2 = 0, rd = 0, den_held = 0;         // temporal, FAPs with a previous level
     double y2_new = 0, ry_new = 0, den_new = 0;  // temporal, FAPs without one
-    for (std::size_t m = 0; m < count_; ++m) {
+    if (usual) {
+      num = projection_num_[static_cast<std::size_t>(cand.pattern)];
+      den = region_->patterns[static_cast<std::size_t>(cand.pattern)].norm2;
+      den_held = den;
+      d2 = usual_d2;
+      for (std::size_t m = 0; m < count_; ++m)
+        rd += cand.ratio[m] * (y_[m] - static_cast<double>(held_[m]));
+    }
+    for (std::size_t m = 0; m < count_ && !usual; ++m) {
       const double r = cand.ratio[m];
       num += r * y_[m];
       den += r * r;
