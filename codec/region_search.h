@@ -55,9 +55,10 @@ class RegionSearch {
   static constexpr std::size_t kMaxReps = 7;
   static constexpr std::size_t kMaxItems = 2 * kMaxCandidates * kMaxReps;
   // Items whose estimated price exceeds the cheapest estimate by more than this (1/256
-  // bit) are not priced. Measured (codec_rates, codec_speed): 16 bits leaves the rates
-  // within 0.3% either way and halves the items priced on noisy tracks.
-  static constexpr double kScreenMarginQ8 = 16 * 256;
+  // bit) are not priced. Measured (codec_rates, codec_speed): 24 bits leaves every rate
+  // within 0.05% of pricing them all (16 bits: +0.3% at Q=1) and prices 6.6 of 11.6 items
+  // per region on the noisy track, 4.4 of 11.9 on the keyframe one.
+  static constexpr double kScreenMarginQ8 = 24 * 256;
 
   // A pattern worth pricing, with the rep levels to try for it (distinct, in try order).
   struct Candidate {
