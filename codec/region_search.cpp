@@ -338,7 +338,7 @@ void RegionSearch::screen_items() {
   // pass over the FAPs, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
   first_item_ = SIZE_MAX;
   double first_estimate = std::numeric_limits<double>::infinity();
-  std::array<double, kMaxItems> estimate_q8{};
+  std::array<double, kMaxItems>& estimate_q8 = estimate_q8_;  // read for valid pairs only
   const double per_fap = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
   const double fap_q8 = 128.0 * static_cast<double>(count_);
   auto residual_q8 = [&](double energy) {

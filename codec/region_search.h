@@ -146,6 +146,7 @@ class RegionSearch {
   std::array<bool, kMaxCandidates * kMaxReps> pair_valid_{};
   std::array<std::uint64_t, kMaxCandidates * kMaxReps> pair_base_{};  // pattern + rep bits
   std::array<bool, kMaxItems> item_allowed_{};
+  std::array<double, kMaxItems> estimate_q8_{};
   std::size_t first_item_ = SIZE_MAX;
   // Residual buffers: the one being priced and the cheapest so far.
   std::array<std::int64_t, kFapCount> work_{};
