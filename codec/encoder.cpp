@@ -75,7 +75,12 @@ struct StreamEncoder::Impl {
                     " value " + std::to_string(x) +
                     " cannot be coded: a finite value below 2^30 quantiser steps expected");
       scaled[i] = y;
-      target[i] = std::llround(y);
+      // llround(y) without the library call, |y| < 2^30: truncate, then step away from
+      // zero when the exact remainder is at least a half.
+      const auto whole = static_cast<std::int64_t>(y);
+      const double rest = y - static_cast<double>(whole);
+      target[i] =
+          whole + static_cast<std::int64_t>(rest >= 0.5) - static_cast<std::int64_t>(rest <= -0.5);
     }
   }
 

@@ -149,7 +149,9 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   struct Projection {
     int pattern;
     double error;
-    double rep;
+    double num;  // sum ratio y
+    double den;  // sum ratio^2; 0: the rep level stays the previous one
+    double rep(double prev) const { return den > 0 ? num / den : prev; }
   };
   std::array<Projection, 3> best{};
   std::size_t kept = 0;
@@ -180,11 +182,9 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
         den += r * r;
       }
     }
-    Projection proj{p, sum_y2_, static_cast<double>(prev_rep_)};
-    if (den > 0) {
-      proj.rep = num / den;
-      proj.error = sum_y2_ - num * num / den;
-    }
+    // rep = num / den is divided out only for the patterns kept (below).
+    Projection proj{p, sum_y2_, num, den};
+    if (den > 0) proj.error = sum_y2_ - num * num / den;
     if (kept < 2) {
       best[kept++] = proj;
       if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
@@ -196,14 +196,14 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   // The previous pattern too: switching costs bits.
   if (prev_pattern_ >= 0 && kept > 0 && best[0].pattern != prev_pattern_ &&
       (kept < 2 || best[1].pattern != prev_pattern_))
-    best[kept++] = Projection{prev_pattern_, 0, static_cast<double>(prev_rep_)};
+    best[kept++] = Projection{prev_pattern_, 0, 0, 0};
 
   cand_count_ = kept;
   const int prev_ctx = prev_pattern_ + 1;
   for (std::size_t c = 0; c < kept; ++c) {
     Candidate& cand = cand_[c];
     cand.pattern = best[c].pattern;
-    cand.projected_rep = best[c].rep;
+    cand.projected_rep = best[c].rep(static_cast<double>(prev_rep_));
     const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(cand.pattern)];
     cand.pattern_cost = pattern_index_cost_q8(*models_, *region_, prev_ctx, cand.pattern);
     cand.max_abs_ratio = max_abs_ratio_[k][static_cast<std::size_t>(cand.pattern)];
