@@ -3,7 +3,7 @@
 // fewest bits (bounded error), or in the fewest bits plus weighted error (patterns only).
 // The search runs once per region and frame, so it is the encoder's inner loop; its
 // decisions are held, by the tests, to those of an exhaustive pricing of the same
-// candidates.
+// (screened) candidates.
 #pragma once
 
 #include <array>
@@ -42,11 +42,11 @@ class RegionSearch {
   void begin_frame() { ++epoch_; }
 
   // Chooses the syntax of active region k and writes its residuals into coded[i] for the
-  // masked FAPs of the region (left untouched in patterns-only streams).
+  // masked FAPs of the region (0 in patterns-only streams, the targets in the fallback).
   RegionDecision choose(const CodingState& state, std::size_t k, const SearchInput& in,
                         std::array<std::int64_t, kFapCount>& coded);
-  // The same decision with every candidate priced in full, no pruning, no shortcuts: the
-  // reference that choose() must agree with exactly (tests; far slower).
+  // The same decision with every screened item priced in full, no pruning, no shortcuts:
+  // the reference that choose() must agree with exactly (tests; far slower).
   RegionDecision choose_exhaustive(const CodingState& state, std::size_t k, const SearchInput& in,
                                    std::array<std::int64_t, kFapCount>& coded);
 
