@@ -39,12 +39,54 @@ inline double rough_log2(double x) {
 
 }  // namespace
 
+std::uint32_t int_cost_floor_q8(const IntModel& model) {
+  // int(v) (spec/entropy-coding.md): nonzero flag; then sign, magnitude class k in unary,
+  // its top mantissa bit and k - 1 bypass bits. Classes are tried upwards while the unary
+  // prefix alone is still below the cheapest: every larger class costs at least that.
+  std::uint32_t best = bit_cost_q8(model.nonzero, 0);
+  const std::uint32_t head =
+      bit_cost_q8(model.nonzero, 1) +
+      std::min(bit_cost_q8(model.negative, 0), bit_cost_q8(model.negative, 1));
+  std::uint32_t prefix = head;
+  for (int k = 0; k <= wire::kMaxIntClass && prefix < best; ++k) {
+    const auto ctx = static_cast<std::size_t>(class_context(k));
+    std::uint32_t cost = prefix;
+    if (k < wire::kMaxIntClass) cost += bit_cost_q8(model.more[ctx], 0);
+    if (k > 0) {
+      cost += std::min(bit_cost_q8(model.mantissa_top[ctx], 0),
+                       bit_cost_q8(model.mantissa_top[ctx], 1)) +
+              static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
+    }
+    best = std::min(best, cost);
+    prefix += bit_cost_q8(model.more[ctx], 1);
+  }
+  return best;
+}
+
+std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
+                                     const IntModel& model) {
+  Floor& f = floors_[slot][mode][ctx];
+  if (f.epoch != epoch_) {
+    f.epoch = epoch_;
+    f.bits = int_cost_floor_q8(model);
+  }
+  return f.bits;
+}
+
 RegionSearch::RegionSearch(const CodingParams& params) : params_(&params) {
   max_abs_ratio_.resize(params.regions.size());
+  ratio_by_fap_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
-    for (const PatternTable& pattern : params.regions[k].patterns) {
+    const RegionTable& region = params.regions[k];
+    const std::size_t n = region.patterns.size();
+    ratio_by_fap_[k].resize(region.faps.size() * n);
+    for (std::size_t p = 0; p < n; ++p) {
+      const PatternTable& pattern = region.patterns[p];
       double m = 0;
-      for (double r : pattern.ratio) m = std::max(m, std::fabs(r));
+      for (std::size_t j = 0; j < pattern.ratio.size(); ++j) {
+        m = std::max(m, std::fabs(pattern.ratio[j]));
+        ratio_by_fap_[k][j * n + p] = pattern.ratio[j];
+      }
       max_abs_ratio_[k].push_back(m);
     }
   }
@@ -57,6 +99,10 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   prev_rep_ = state.prev_rep[k];
   predicted_rep_ = rep_prediction(state, k);
   prev_pattern_ = state.prev_pattern[k];
+  if (!intra_) {
+    predicted_rep_cost_ = int_cost_q8(models_->rep_delta, 0);
+    prev_rep_cost_ = int_cost_q8(models_->rep_delta, prev_rep_ - predicted_rep_);
+  }
   const auto mode_ctx = static_cast<std::size_t>(state.prev_mode[k] + 1);
   const std::uint32_t coded_cost = bit_cost_q8(models_->mode_coded[mode_ctx], 1);
   mode_none_cost_ = bit_cost_q8(models_->mode_coded[mode_ctx], 0);
@@ -84,16 +130,16 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     sum_y2_ += y_[m] * y_[m];
   }
   full_mask_ = count_ == region_->faps.size();
-  // Whatever the value, the nonzero flag is coded: its cheaper side bounds each residual.
+  held_bits_known_ = false;
+  held_bits_floor_ = 0;
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
-    const BitModel& s_nz = spatial_model_[m]->nonzero;
-    const BitModel& t_nz = temporal_model_[m]->nonzero;
-    spatial_floor_[m] =
-        spatial_floor_[m + 1] + std::min(bit_cost_q8(s_nz, 0), bit_cost_q8(s_nz, 1));
-    temporal_floor_[m] =
-        temporal_floor_[m + 1] + std::min(bit_cost_q8(t_nz, 0), bit_cost_q8(t_nz, 1));
+    const std::size_t i = fap_i_[m];
+    const std::size_t slot = model_slot(i);
+    const std::size_t ctx = state.prev_delta_ctx[i];
+    spatial_floor_[m] = spatial_floor_[m + 1] + floor_of(slot, 0, ctx, *spatial_model_[m]);
+    temporal_floor_[m] = temporal_floor_[m + 1] + floor_of(slot, 1, ctx, *temporal_model_[m]);
   }
 }
 
@@ -103,18 +149,31 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   struct Projection {
     int pattern;
     double error;
-    double rep;
+    double num;  // sum ratio y
+    double den;  // sum ratio^2; 0: the rep level stays the previous one
+    double rep(double prev) const { return den > 0 ? num / den : prev; }
   };
   std::array<Projection, 3> best{};
   std::size_t kept = 0;
   const int n = static_cast<int>(region_->patterns.size());
+  const auto patterns = static_cast<std::size_t>(n);
+  if (full_mask_) {
+    // FAP by FAP over all patterns at once (the table is by FAP, then pattern): each
+    // pattern's sum is added up in the same order as one pattern at a time.
+    std::fill_n(projection_num_.begin(), patterns, 0.0);
+    const double* row = ratio_by_fap_[k].data();
+    for (std::size_t m = 0; m < count_; ++m, row += patterns) {
+      const double y = y_[m];
+      for (std::size_t p = 0; p < patterns; ++p) projection_num_[p] += row[p] * y;
+    }
+  }
   for (int p = 0; p < n; ++p) {
     const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(p)];
     const double* ratio = pattern.ratio.data();
     double num = 0;
     double den = 0;
     if (full_mask_) {
-      for (std::size_t m = 0; m < count_; ++m) num += ratio[m] * y_[m];
+      num = projection_num_[static_cast<std::size_t>(p)];
       den = pattern.norm2;  // the same sum, in the same order
     } else {
       for (std::size_t m = 0; m < count_; ++m) {
@@ -123,11 +182,9 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
         den += r * r;
       }
     }
-    Projection proj{p, sum_y2_, static_cast<double>(prev_rep_)};
-    if (den > 0) {
-      proj.rep = num / den;
-      proj.error = sum_y2_ - num * num / den;
-    }
+    // rep = num / den is divided out only for the patterns kept (below).
+    Projection proj{p, sum_y2_, num, den};
+    if (den > 0) proj.error = sum_y2_ - num * num / den;
     if (kept < 2) {
       best[kept++] = proj;
       if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
@@ -139,14 +196,14 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   // The previous pattern too: switching costs bits.
   if (prev_pattern_ >= 0 && kept > 0 && best[0].pattern != prev_pattern_ &&
       (kept < 2 || best[1].pattern != prev_pattern_))
-    best[kept++] = Projection{prev_pattern_, 0, static_cast<double>(prev_rep_)};
+    best[kept++] = Projection{prev_pattern_, 0, 0, 0};
 
   cand_count_ = kept;
   const int prev_ctx = prev_pattern_ + 1;
   for (std::size_t c = 0; c < kept; ++c) {
     Candidate& cand = cand_[c];
     cand.pattern = best[c].pattern;
-    cand.projected_rep = best[c].rep;
+    cand.projected_rep = best[c].rep(static_cast<double>(prev_rep_));
     const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(cand.pattern)];
     cand.pattern_cost = pattern_index_cost_q8(*models_, *region_, prev_ctx, cand.pattern);
     cand.max_abs_ratio = max_abs_ratio_[k][static_cast<std::size_t>(cand.pattern)];
@@ -196,8 +253,11 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
 }
 
 std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) const {
-  return intra_ ? int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep)
-                : int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  if (intra_) return int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep);
+  // The prediction and the previous rep level are tried for every candidate.
+  if (rep == predicted_rep_) return predicted_rep_cost_;
+  if (rep == prev_rep_) return prev_rep_cost_;
+  return int_cost_q8(models_->rep_delta, rep - predicted_rep_);
 }
 
 std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t rep,
@@ -228,9 +288,19 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
 
 std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t rep,
                                            std::uint64_t base, std::uint64_t limit,
-                                           std::int64_t* residual) const {
-  std::uint64_t bits = base + mode_temporal_cost_;
-  if (bits + temporal_floor_[0] >= limit) return kPruned;
+                                           std::int64_t* residual) {
+  const std::uint64_t head = base + mode_temporal_cost_;
+  if (head + temporal_floor_[0] >= limit) return kPruned;
+  // No rep motion and a previous level for every FAP: the residual is the same whatever
+  // the pattern, so its bits are priced once per region (or bounded, once pruned).
+  const bool held = rep == prev_rep_ && all_have_prev_;
+  if (held && held_bits_known_) {
+    if (head + held_bits_ >= limit) return kPruned;
+    for (std::size_t m = 0; m < count_; ++m) residual[m] = target_[m] - held_[m];
+    return head + held_bits_;
+  }
+  if (held && head + held_bits_floor_ >= limit) return kPruned;
+  std::uint64_t bits = head;
   const double rep_d = static_cast<double>(rep);
   const double motion_d = static_cast<double>(rep - prev_rep_);
   for (std::size_t m = 0; m < count_; ++m) {
@@ -240,7 +310,14 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
     const std::int64_t v = target_[m] - prediction;
     residual[m] = v;
     bits += int_cost_q8(*temporal_model_[m], v);
-    if (bits + temporal_floor_[m + 1] >= limit) return kPruned;
+    if (bits + temporal_floor_[m + 1] >= limit) {
+      if (held) held_bits_floor_ = std::max(held_bits_floor_, bits + temporal_floor_[m + 1] - head);
+      return kPruned;
+    }
+  }
+  if (held) {
+    held_bits_known_ = true;
+    held_bits_ = bits - head;
   }
   return bits;
 }
@@ -255,31 +332,43 @@ RegionDecision RegionSearch::fallback(std::array<std::int64_t, kFapCount>& coded
   return d;
 }
 
-RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
-  // Every (candidate, rep, mode class) is an item with a fixed index; the cheapest item
-  // wins, the first of equals. Items are priced against the cheapest so far and dropped as
-  // soon as they cannot beat it, so the one most likely to win is priced first.
-  struct Pair {
-    std::uint64_t base = 0;  // pattern index + rep_level bits
-    bool valid = false;
-  };
-  std::array<Pair, kMaxCandidates * kMaxReps> pairs{};
-
-  // Estimates, only to pick the first item: residual energy in steps^2 from the pattern
-  // sums, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
-  std::size_t first = SIZE_MAX;
+void RegionSearch::screen_items() {
+  // Every (candidate, rep, mode class) is an item with a fixed index. Its residual bits are
+  // estimated from the residual energy in steps^2, which the pattern sums give without a
+  // pass over the FAPs, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
+  first_item_ = SIZE_MAX;
   double first_estimate = std::numeric_limits<double>::infinity();
+  std::array<double, kMaxItems>& estimate_q8 = estimate_q8_;  // read for valid pairs only
   const double per_fap = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
   const double fap_q8 = 128.0 * static_cast<double>(count_);
-  auto estimate = [&](double energy) {
+  auto residual_q8 = [&](double energy) {
     return fap_q8 * rough_log2(1.0 + 17.08 * std::max(energy, 0.0) * per_fap);
   };
+  item_allowed_.fill(false);
+  // Every FAP masked and with a previous level (the usual case): the projection's sums
+  // serve, and the sum of squared held differences is the same for every candidate.
+  const bool usual = full_mask_ && all_have_prev_;
+  double usual_d2 = 0;
+  if (usual) {
+    for (std::size_t m = 0; m < count_; ++m) {
+      const double d = y_[m] - static_cast<double>(held_[m]);
+      usual_d2 += d * d;
+    }
+  }
   for (std::size_t c = 0; c < cand_count_; ++c) {
     const Candidate& cand = cand_[c];
     double num = 0, den = 0;                     // spatial: sum r y, sum r^2
     double d2 = 0, rd = 0, den_held = 0;         // temporal, FAPs with a previous level
     double y2_new = 0, ry_new = 0, den_new = 0;  // temporal, FAPs without one
-    for (std::size_t m = 0; m < count_; ++m) {
+    if (usual) {
+      num = projection_num_[static_cast<std::size_t>(cand.pattern)];
+      den = region_->patterns[static_cast<std::size_t>(cand.pattern)].norm2;
+      den_held = den;
+      d2 = usual_d2;
+      for (std::size_t m = 0; m < count_; ++m)
+        rd += cand.ratio[m] * (y_[m] - static_cast<double>(held_[m]));
+    }
+    for (std::size_t m = 0; m < count_ && !usual; ++m) {
       const double r = cand.ratio[m];
       num += r * y_[m];
       den += r * r;
@@ -296,33 +385,50 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
     }
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
-      Pair& pair = pairs[c * kMaxReps + r];
-      pair.valid = in_range(cand, rep);
-      if (!pair.valid) continue;
-      pair.base = cand.pattern_cost + rep_cost(cand, rep);
+      const std::size_t pair = c * kMaxReps + r;
+      pair_valid_[pair] = in_range(cand, rep);
+      if (!pair_valid_[pair]) continue;
+      pair_base_[pair] = cand.pattern_cost + rep_cost(cand, rep);
       const double rep_d = static_cast<double>(rep);
       const double spatial_energy = sum_y2_ - 2 * rep_d * num + rep_d * rep_d * den;
-      const double s =
-          static_cast<double>(pair.base + mode_spatial_cost_) + estimate(spatial_energy);
-      const std::size_t item = (c * kMaxReps + r) * 2;
-      if (s < first_estimate) {
-        first_estimate = s;
-        first = item;
+      const std::size_t item = 2 * pair;
+      estimate_q8[item] =
+          static_cast<double>(pair_base_[pair] + mode_spatial_cost_) + residual_q8(spatial_energy);
+      if (estimate_q8[item] < first_estimate) {
+        first_estimate = estimate_q8[item];
+        first_item_ = item;
       }
       if (intra_) continue;
       const double motion_d = static_cast<double>(rep - prev_rep_);
       const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
                                      y2_new - 2 * rep_d * ry_new + rep_d * rep_d * den_new;
-      const double t =
-          static_cast<double>(pair.base + mode_temporal_cost_) + estimate(temporal_energy);
-      if (t < first_estimate) {
-        first_estimate = t;
-        first = item + 1;
+      estimate_q8[item + 1] = static_cast<double>(pair_base_[pair] + mode_temporal_cost_) +
+                              residual_q8(temporal_energy);
+      if (estimate_q8[item + 1] < first_estimate) {
+        first_estimate = estimate_q8[item + 1];
+        first_item_ = item + 1;
       }
     }
   }
-  if (first == SIZE_MAX) return fallback(coded);
+  // Items estimated far above the cheapest estimate are not priced at all.
+  for (std::size_t c = 0; c < cand_count_; ++c) {
+    for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
+      const std::size_t pair = c * kMaxReps + r;
+      if (!pair_valid_[pair]) continue;
+      item_allowed_[2 * pair] = estimate_q8[2 * pair] <= first_estimate + kScreenMarginQ8;
+      item_allowed_[2 * pair + 1] =
+          !intra_ && estimate_q8[2 * pair + 1] <= first_estimate + kScreenMarginQ8;
+    }
+  }
+}
 
+RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
+  // The cheapest allowed item wins, the first of equals. Items are priced against the
+  // cheapest so far and dropped as soon as they cannot beat it, so the one estimated
+  // cheapest is priced first.
+  screen_items();
+  if (first_item_ == SIZE_MAX) return fallback(coded);
+  const std::size_t first = first_item_;
   std::uint64_t best_cost = kPruned;
   std::size_t best_item = SIZE_MAX;
   RegionSyntax best_syntax;
@@ -331,17 +437,16 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
   auto price = [&](std::size_t item) {
     const std::size_t c = item / (2 * kMaxReps);
     const std::size_t r = (item / 2) % kMaxReps;
-    const Pair& pair = pairs[c * kMaxReps + r];
+    const std::uint64_t base = pair_base_[item / 2];
     // A lower index wins a tie: it may cost as much as the best so far.
     const std::uint64_t limit =
         best_item == SIZE_MAX ? kPruned : best_cost + (item < best_item ? 1 : 0);
-    if (pair.base >= limit) return;
+    if (base >= limit) return;
     const Candidate& cand = cand_[c];
     const std::int64_t rep = cand.reps[r];
     int mode = wire::kResidualTemporal;
-    const std::uint64_t cost = item % 2 == 0
-                                   ? price_spatial(cand, rep, pair.base, limit, work, mode)
-                                   : price_temporal(cand, rep, pair.base, limit, work);
+    const std::uint64_t cost = item % 2 == 0 ? price_spatial(cand, rep, base, limit, work, mode)
+                                             : price_temporal(cand, rep, base, limit, work);
     if (cost >= limit) return;
     best_cost = cost;
     best_item = item;
@@ -351,10 +456,9 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
   price(first);
   for (std::size_t c = 0; c < cand_count_; ++c) {
     for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
-      if (!pairs[c * kMaxReps + r].valid) continue;
       const std::size_t item = (c * kMaxReps + r) * 2;
-      if (item != first) price(item);
-      if (!intra_ && item + 1 != first) price(item + 1);
+      if (item != first && item_allowed_[item]) price(item);
+      if (item + 1 != first && item_allowed_[item + 1]) price(item + 1);
     }
   }
   // A "none" may be one the rule of choose_in_order() passes over; only that order knows.
@@ -378,16 +482,20 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
     const Candidate& cand = cand_[c];
     for (std::size_t r = 0; r < cand.rep_count; ++r) {
       const std::int64_t rep = cand.reps[r];
-      if (!in_range(cand, rep)) continue;
-      const std::uint64_t base = cand.pattern_cost + rep_cost(cand, rep);
+      const std::size_t pair = c * kMaxReps + r;
+      const bool spatial_allowed = item_allowed_[2 * pair];
+      const bool temporal_allowed = item_allowed_[2 * pair + 1];
+      if (!spatial_allowed && !temporal_allowed) continue;
+      const std::uint64_t base = pair_base_[pair];
       if (base >= best_cost) continue;
       const std::uint64_t budget = best_cost - base;
       const double rep_d = static_cast<double>(rep);
       const double motion_d = static_cast<double>(rep - prev_rep_);
       bool dropped = false;
       bool all_zero = true;
-      std::uint64_t spatial_bits = 0;
-      std::uint64_t temporal_bits = intra_ ? budget : 0;
+      // A mode not allowed starts at the budget: it never wins, and never keeps a pair.
+      std::uint64_t spatial_bits = spatial_allowed ? 0 : budget;
+      std::uint64_t temporal_bits = temporal_allowed ? 0 : budget;
       for (std::size_t m = 0; m < count_; ++m) {
         if ((spatial_bits >= budget && temporal_bits >= budget) ||
             (!all_zero && spatial_bits + spatial_floor_[m] >= budget &&
@@ -408,13 +516,13 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
       if (dropped) continue;
       const std::uint64_t first_cost =
           all_zero ? base + mode_none_cost_ : base + mode_spatial_cost_ + spatial_bits;
-      if (first_cost < best_cost) {
+      if (spatial_allowed && first_cost < best_cost) {
         best_cost = first_cost;
         best_syntax = RegionSyntax{true, cand.pattern, rep,
                                    all_zero ? wire::kResidualNone : wire::kResidualSpatial};
         std::copy_n(spatial.begin(), count_, best);
       }
-      if (!intra_ && base + mode_temporal_cost_ + temporal_bits < best_cost) {
+      if (temporal_allowed && base + mode_temporal_cost_ + temporal_bits < best_cost) {
         best_cost = base + mode_temporal_cost_ + temporal_bits;
         best_syntax = RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal};
         std::copy_n(temporal.begin(), count_, best);
@@ -470,6 +578,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
   gather(state, k, in);
   make_candidates(k, in);
   const bool patterns_only = params_->patterns_only;
+  if (!patterns_only) screen_items();
   std::uint64_t best_cost = kPruned;
   RegionSyntax best_syntax;
   std::array<std::int64_t, kFapCount> best{};
@@ -519,6 +628,11 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
         temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
         if (m + 1 < count_) temporal_lead = temporal_bits;
       }
+      const std::size_t pair = c * kMaxReps + r;
+      if (!patterns_only && ok != pair_valid_[pair]) {
+        // The search's range test disagrees with round_level(): no decision can match.
+        return RegionDecision{RegionSyntax{true, -1, 0, wire::kResidualNone}, 0};
+      }
       if (!ok) continue;
       if (patterns_only) {
         const std::array<std::int64_t, kFapCount> zeros{};
@@ -526,14 +640,18 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualNone}, zeros);
         continue;
       }
-      if (all_zero) {
+      const bool spatial_allowed = item_allowed_[2 * pair];
+      const bool temporal_allowed = item_allowed_[2 * pair + 1];
+      if (!spatial_allowed) {
+        // Screened out.
+      } else if (all_zero) {
         // The rule of choose_in_order(): "none" is passed over when, before the last FAP,
         // the spatial bits of the zeros and the temporal bits both reach the cheapest
         // choice so far (in candidate order) less this pair's pattern and rep bits.
         bool passed_over = false;
         if (best_cost != kPruned && base < best_cost && count_ >= 2) {
           const std::uint64_t budget = best_cost - base;
-          passed_over = spatial_lead >= budget && (intra_ || temporal_lead >= budget);
+          passed_over = spatial_lead >= budget && (!temporal_allowed || temporal_lead >= budget);
         }
         if (!passed_over)
           consider(base + mode_none_cost_,
@@ -542,7 +660,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
         consider(base + mode_spatial_cost_ + spatial_bits,
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualSpatial}, spatial);
       }
-      if (!intra_) {
+      if (temporal_allowed) {
         consider(base + mode_temporal_cost_ + temporal_bits,
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualTemporal}, temporal);
       }
