@@ -28,6 +28,7 @@ struct EncodeArgs {
   int quant = 1;
   std::optional<double> max_error;
   bool patterns_only = false;
+  std::optional<double> lambda;
   std::string codebook;
   bool embed_codebook = false;
   int intra = 0;
@@ -35,9 +36,10 @@ struct EncodeArgs {
 };
 
 void encode_mpeg4(const EncodeArgs& args) {
-  if (args.max_error || args.patterns_only || !args.codebook.empty() || args.embed_codebook)
+  if (args.max_error || args.patterns_only || args.lambda || !args.codebook.empty() ||
+      args.embed_codebook)
     throw Error(
-        "encode: --max-error, --patterns-only, --codebook and --embed-codebook apply "
+        "encode: --max-error, --patterns-only, --lambda, --codebook and --embed-codebook apply "
         "to --codec fapx only");
   const FapReadResult read = read_fap_file(args.input);
   for (const std::string& w : read.warnings) std::cerr << "fapx: warning: " << w << "\n";
@@ -56,6 +58,7 @@ void encode_fapx(const EncodeArgs& args) {
   options.quant = args.quant;
   options.max_error = args.max_error;
   options.patterns_only = args.patterns_only;
+  if (args.lambda) options.patterns_only_lambda = *args.lambda;
   options.intra_period = args.intra;
   options.embed_codebook = args.embed_codebook;
 
@@ -120,6 +123,11 @@ void add_encode_command(CLI::App& app) {
   command->add_flag("--patterns-only", args->patterns_only,
                     "drop the residual layer: pattern index and representative value only "
                     "(lossy, the lowest rate; FAPs of no region keep the bound)");
+  command
+      ->add_option("--lambda", args->lambda,
+                   "with --patterns-only: bits one squared FAPU of error is worth (default "
+                   "1/1024 = 0.0009765625); smaller: fewer bits, more error")
+      ->check(CLI::Range(0.0, 1000.0));
   command->add_option("--codebook", args->codebook, ".fapp codebook (default: the built-in one)");
   command->add_flag("--embed-codebook", args->embed_codebook,
                     "put the codebook in the stream (else the stream names it by hash)");

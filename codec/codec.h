@@ -16,11 +16,17 @@
 
 namespace fapx {
 
+inline constexpr double kDefaultPatternsOnlyLambda = 1.0 / 1024;
+
 struct EncodeOptions {
   int quant = 1;                    // 0 (lossless for integers) .. 31: bound QP[fap] x quant / 2
   std::optional<double> max_error;  // one bound in FAPU for all FAPs, overrides quant
   bool patterns_only = false;       // drop the residual layer
   int intra_period = 0;             // frames between intra packets; 0 = one second
+  // Patterns-only: what one squared FAPU of error is worth, in bits (the encoder minimises
+  // bits + lambda x squared error). The default, 1/1024, prices an error of 32 FAPU on one
+  // FAP (the pattern model's own scale) like one bit; smaller gives fewer bits, more error.
+  double patterns_only_lambda = kDefaultPatternsOnlyLambda;
   bool embed_codebook = false;
 };
 

@@ -49,7 +49,7 @@ struct StreamEncoder::Impl {
         codec::make_coding_params(*codebook, header.quant_mode, header.fap_quant, header.max_error,
                                   header.patterns_only(), header.fap_mask, "codebook");
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
-    search = std::make_unique<codec::RegionSearch>(params);
+    search = std::make_unique<codec::RegionSearch>(params, options.patterns_only_lambda);
     tally.region.assign(params.regions.size() + 1, 0);
     stats.region_names.clear();
     for (const auto& region : params.regions) stats.region_names.push_back(region.name);
@@ -225,6 +225,9 @@ StreamEncoder::StreamEncoder(const TrackInfo& track, const Codebook& codebook,
   if (period < 1 || period > static_cast<int>(wire::kMaxFramesPerPacket))
     throw Error("encode: --intra must be 1.." + std::to_string(wire::kMaxFramesPerPacket));
   h.intra_period = static_cast<std::uint32_t>(std::min<long>(period, wire::kMaxFramesPerPacket));
+  if (!(options.patterns_only_lambda >= 0 && options.patterns_only_lambda <= 1e3))
+    throw Error("encode: --lambda must be a number in [0, 1000] (bits per squared FAPU), got " +
+                std::to_string(options.patterns_only_lambda));
   if (options.patterns_only) h.flags |= wire::kFlagPatternsOnly;
   if (options.embed_codebook) {
     h.flags |= wire::kFlagCodebookEmbedded;

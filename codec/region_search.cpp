@@ -11,12 +11,6 @@ namespace {
 
 constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
 
-// Patterns-only: the rate-distortion weight, in 1/256 bit per squared FAPU of error
-// (spec/bitstream.md, "Encoder decisions"): one bit is worth an error of 32 FAPU on one
-// FAP, the scale of the pattern model's own error (measured on the real tracks: this
-// weight cut patterns-only rates by 28% for 6% more error than a weight 256 times larger).
-constexpr double kPatternsOnlyLambdaQ8 = 0.25;
-
 std::int64_t rep_candidate(double value) {
   const double limit = static_cast<double>(wire::kMaxInputLevel);
   return std::llround(std::clamp(value, -limit, limit));
@@ -73,7 +67,8 @@ std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::si
   return f.bits;
 }
 
-RegionSearch::RegionSearch(const CodingParams& params) : params_(&params) {
+RegionSearch::RegionSearch(const CodingParams& params, double patterns_only_lambda)
+    : params_(&params), lambda_q8_(patterns_only_lambda * 256.0) {
   max_abs_ratio_.resize(params.regions.size());
   ratio_by_fap_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
@@ -549,8 +544,7 @@ RegionDecision RegionSearch::choose_patterns_only() {
         const double e = y_[m] - static_cast<double>(round_in_range(cand.ratio[m] * rep_d));
         distortion += e * e * step_[m] * step_[m];
       }
-      const std::uint64_t cost =
-          base + static_cast<std::uint64_t>(distortion * kPatternsOnlyLambdaQ8);
+      const std::uint64_t cost = base + static_cast<std::uint64_t>(distortion * lambda_q8_);
       if (cost >= best_cost) continue;
       best_cost = cost;
       best_syntax = RegionSyntax{true, cand.pattern, rep, wire::kResidualNone};
@@ -636,7 +630,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
       if (!ok) continue;
       if (patterns_only) {
         const std::array<std::int64_t, kFapCount> zeros{};
-        consider(base + static_cast<std::uint64_t>(distortion * kPatternsOnlyLambdaQ8),
+        consider(base + static_cast<std::uint64_t>(distortion * lambda_q8_),
                  RegionSyntax{true, cand.pattern, rep, wire::kResidualNone}, zeros);
         continue;
       }

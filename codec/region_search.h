@@ -36,7 +36,8 @@ std::uint32_t int_cost_floor_q8(const IntModel& model);
 class RegionSearch {
  public:
   // Precomputes, per pattern, what the pruning needs. params must outlive the search.
-  explicit RegionSearch(const CodingParams& params);
+  // patterns_only_lambda: bits per squared FAPU of error (EncodeOptions).
+  RegionSearch(const CodingParams& params, double patterns_only_lambda);
 
   // Call before the regions of each frame: the models may have changed since the last.
   void begin_frame() { ++epoch_; }
@@ -95,6 +96,7 @@ class RegionSearch {
                          const IntModel& model);
 
   const CodingParams* params_;
+  double lambda_q8_;  // patterns-only: 1/256 bit per squared FAPU of error
   std::uint64_t epoch_ = 1;
   struct Floor {
     std::uint64_t epoch = 0;

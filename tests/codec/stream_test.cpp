@@ -112,6 +112,44 @@ TEST(Stream, PatternsOnlyKeepsEveryFapAndIsSmaller) {
   EXPECT_LT(mean, 16.0);
 }
 
+// --lambda trades bits for error in patterns-only streams, monotonically at both ends.
+TEST(Stream, PatternsOnlyLambdaTradesBitsForError) {
+  const Codebook codebook = hand_codebook();
+  SynthOptions so;
+  so.noise = 6;
+  const Track track = synth_track(so);
+  auto encode_at = [&](double lambda, double& mean_error) {
+    EncodeOptions options = quant(1);
+    options.patterns_only = true;
+    options.patterns_only_lambda = lambda;
+    const auto bytes = encode_track(track, codebook, options);
+    const auto decoded = decode_stream(bytes, "lambda", &codebook);
+    double sum = 0;
+    long count = 0;
+    for (std::size_t f = 0; f < track.frames.size(); ++f) {
+      for (int fap = 3; fap <= kFapCount; ++fap) {
+        if (!track.frames[f].has(fap) || !codebook.region_of_fap(fap)) continue;
+        sum += std::fabs(track.frames[f].get(fap) - decoded.track.frames[f].get(fap));
+        ++count;
+      }
+    }
+    mean_error = sum / static_cast<double>(count);
+    return bytes.size();
+  };
+  double error_low = 0, error_default = 0, error_high = 0;
+  const std::size_t bytes_low = encode_at(kDefaultPatternsOnlyLambda / 16, error_low);
+  const std::size_t bytes_default = encode_at(kDefaultPatternsOnlyLambda, error_default);
+  const std::size_t bytes_high = encode_at(kDefaultPatternsOnlyLambda * 16, error_high);
+  EXPECT_LT(bytes_low, bytes_default);
+  EXPECT_LT(bytes_default, bytes_high);
+  EXPECT_GT(error_low, error_default);
+  EXPECT_GT(error_default, error_high);
+  EncodeOptions bad;
+  bad.patterns_only = true;
+  bad.patterns_only_lambda = -1;
+  EXPECT_THROW(encode_track(track, codebook, bad), Error);
+}
+
 TEST(Stream, EncoderIsDeterministic) {
   const Codebook codebook = hand_codebook();
   const Track track = synth_track(SynthOptions{});
