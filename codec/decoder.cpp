@@ -245,7 +245,7 @@ struct StreamDecoder::Impl {
     auto parsed = codec::parse_stream_header(std::span<const std::uint8_t>(buf).subspan(pos));
     if (parsed.status == codec::ParseStatus::kNeedMore) {
       if (!finishing) throw NeedMore{};
-      note_damage(at_offset, "stream header truncated");
+      note_damage(at_offset, "stream header truncated at the end of the stream");
       scan_forward();
       return;
     }
@@ -357,10 +357,17 @@ void StreamDecoder::finish() {
   Impl& s = *impl_;
   s.finishing = true;
   s.process();
-  if (!s.have_header)
+  if (!s.have_header) {
+    const std::uint64_t length = s.base + s.buf.size();
+    // A header that was found but could not be read says more than "none found".
+    if (s.damage)
+      throw Error(s.source + ": byte " + std::to_string(s.damage->offset) + ": " +
+                  s.damage->problem + " (no valid .fapx stream header in the stream's " +
+                  std::to_string(length) + " bytes)");
     throw Error(s.source +
                 ": no valid .fapx stream header found (stream_header magic \"FAPX\" "
                 "expected at byte 0)");
+  }
   if (s.damage) {
     s.warnings.push_back(s.source + ": byte " + std::to_string(s.damage->offset) + ": " +
                          s.damage->problem + "; frames from " + std::to_string(s.next_frame) +

@@ -349,7 +349,13 @@ TEST(Stream, EveryTruncatedPrefixFailsCleanlyOrYieldsWholeCorrectFrames) {
       ASSERT_EQ(decoded.warnings.empty(), at_boundary) << "prefix " << n;
     } catch (const Error& e) {
       ++failures;
-      EXPECT_NE(std::string(e.what()).find("cut"), std::string::npos);
+      const std::string message = e.what();
+      EXPECT_NE(message.find("cut"), std::string::npos);
+      // A cut inside the header says so, with where it starts and how long the stream is.
+      if (n >= 4) {
+        EXPECT_NE(message.find("byte 0: stream header truncated"), std::string::npos) << message;
+        EXPECT_NE(message.find(std::to_string(n) + " bytes"), std::string::npos) << message;
+      }
     }
   }
   EXPECT_GT(failures, 0u);  // prefixes inside the stream header cannot be decoded at all
