@@ -135,7 +135,6 @@ std::vector<double> pattern_alphas(const SampleMatrix& samples, int representati
 std::vector<double> average_silhouettes(const SampleMatrix& samples,
                                         const std::vector<std::vector<int>>& cuts) {
   const auto n = static_cast<std::size_t>(samples.rows());
-  const auto m = static_cast<std::size_t>(samples.cols());
   if (cuts.empty()) return {};
   for (const auto& cut : cuts) {
     if (cut.size() != n) throw Error("average_silhouettes: a cut needs one label per sample");
@@ -160,15 +159,7 @@ std::vector<double> average_silhouettes(const SampleMatrix& samples,
   std::vector<double> d(n);
   std::vector<double> to_cluster(k0);
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    std::fill(d.begin() + static_cast<std::ptrdiff_t>(i + 1), d.end(), 0.0);
-    for (std::size_t k = 0; k < m; ++k) {
-      const double* column = by_fap.data() + k * n;
-      const double xi = column[i];
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double diff = column[j] - xi;
-        d[j] += diff * diff;
-      }
-    }
+    squared_distances_after(by_fap, i, d);
     std::fill(to_cluster.begin(), to_cluster.end(), 0.0);
     double* own_row = sums.data() + static_cast<std::size_t>(fine[i]) * n;
     for (std::size_t j = i + 1; j < n; ++j) {

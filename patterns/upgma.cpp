@@ -1,7 +1,5 @@
 #include "patterns/upgma.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "patterns/two_way.h"
 
 namespace fapx {
@@ -19,28 +18,38 @@ double sample_distance(const SampleMatrix& samples, Eigen::Index r, Eigen::Index
   return (samples.row(r) - samples.row(s)).norm();
 }
 
+void squared_distances_after(const Eigen::MatrixXd& by_fap, std::size_t i,
+                             std::vector<double>& out) {
+  const auto n = static_cast<std::size_t>(by_fap.rows());
+  std::fill(out.begin() + static_cast<std::ptrdiff_t>(i + 1), out.end(), 0.0);
+  for (Eigen::Index k = 0; k < by_fap.cols(); ++k) {
+    const double* column = by_fap.col(k).data();
+    const double xi = column[i];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double diff = column[j] - xi;
+      out[j] += diff * diff;
+    }
+  }
+}
+
 template <typename T>
 T* HugePageAllocator<T>::allocate(std::size_t count) {
-  constexpr std::size_t kHugePage = std::size_t{2} << 20;
   const std::size_t bytes = count * sizeof(T);
-  if (bytes < kHugePage) {
+  if (bytes < kHugePageBytes) {
     void* p = std::malloc(bytes == 0 ? 1 : bytes);
     if (!p) throw std::bad_alloc();
     return static_cast<T*>(p);
   }
-  const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-  void* p = std::aligned_alloc(kHugePage, rounded);
+  const std::size_t rounded = (bytes + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+  void* p = std::aligned_alloc(kHugePageBytes, rounded);
   if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-  ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure is harmless
-#endif
+  advise_huge_pages(p, rounded);
   return static_cast<T*>(p);
 }
 template struct HugePageAllocator<double>;
 
 CondensedDistances condensed_distances(const SampleMatrix& samples) {
   const auto n = static_cast<std::size_t>(samples.rows());
-  const auto m = static_cast<std::size_t>(samples.cols());
   CondensedDistances d(n < 2 ? 0 : n * (n - 1) / 2);
   // FAP-major copy, so the inner loop runs over consecutive samples and vectorizes.
   const Eigen::MatrixXd by_fap = samples;  // column-major: column k holds FAP k of all samples
@@ -48,15 +57,7 @@ CondensedDistances condensed_distances(const SampleMatrix& samples) {
     std::vector<double> sum(n);
     std::size_t out = first < last ? condensed_index(n, first, first + 1) : 0;
     for (std::size_t i = first; i < last; ++i) {
-      std::fill(sum.begin() + static_cast<std::ptrdiff_t>(i + 1), sum.end(), 0.0);
-      for (std::size_t k = 0; k < m; ++k) {
-        const double* column = by_fap.data() + k * n;
-        const double xi = column[i];
-        for (std::size_t j = i + 1; j < n; ++j) {
-          const double diff = column[j] - xi;
-          sum[j] += diff * diff;
-        }
-      }
+      squared_distances_after(by_fap, i, sum);
       for (std::size_t j = i + 1; j < n; ++j) d[out++] = std::sqrt(sum[j]);
     }
   };

@@ -29,6 +29,12 @@ struct Merge {
 // Eq. 1: Euclidean distance between samples r and s over the region's FAPs.
 double sample_distance(const SampleMatrix& samples, Eigen::Index r, Eigen::Index s);
 
+// Squared Eq. 1 distances from sample i to every later one: out[j] for i < j < N (out has
+// N entries; those up to i are left alone). by_fap holds the samples FAP-major (column k =
+// FAP k of every sample), so the inner loop runs over consecutive samples and vectorizes.
+void squared_distances_after(const Eigen::MatrixXd& by_fap, std::size_t i,
+                             std::vector<double>& out);
+
 // Memory for large distance matrices: asks Linux for transparent huge pages, which halves
 // the time of the strided column reads of the condensed layout (measured, spec/patterns.md).
 template <typename T>
