@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -316,6 +317,13 @@ FapReadResult read_all(FapReader& reader) {
     track.frames.reserve(static_cast<size_t>(reader.header().declared_frames));
     // Tens of MB filled once: page faults were a third of the read in 4 KiB pages.
     advise_huge_pages(track.frames.data(), track.frames.capacity() * sizeof(FapFrame));
+    // Text in memory bounds the frames (a mask line alone is 68 digits, 67 separators and
+    // an end of line), so a header that overstates its count cannot make us map gigabytes.
+    const std::string_view text = reader.impl_->text;
+    if (!text.empty()) {
+      const size_t most_frames = std::min(track.frames.capacity(), text.size() / 136 + 1);
+      populate_for_writing(track.frames.data(), most_frames * sizeof(FapFrame));
+    }
   }
   bool sequential = true;
   long number = 0;

@@ -44,6 +44,7 @@ T* HugePageAllocator<T>::allocate(std::size_t count) {
   void* p = std::aligned_alloc(kHugePageBytes, rounded);
   if (!p) throw std::bad_alloc();
   advise_huge_pages(p, rounded);
+  populate_for_writing(p, rounded);  // the callers fill the whole array next
   return static_cast<T*>(p);
 }
 template struct HugePageAllocator<double>;
