@@ -73,6 +73,51 @@ struct Setup {
   bool fits_32_bits;  // every edge value inside the box fits in an int32 (the vector loops)
 };
 
+// What the AVX-512 and AVX2 small-triangle loops share: kPixels pixels of a row (4 samples
+// each) per vector, lane 4 p + s holding sample s of pixel p; the offsets of the lanes from
+// the first pixel's centre (in 1/256 pixel for the edges, in pixels for the depth); the edge
+// values at the box's first row and their steps. Inside the box edge values fit in 32
+// bits (Setup::fits_32_bits). Plain scalar code: the loops load it into their vectors.
+template <int kPixels>
+struct SmallTriangleLanes {
+  static constexpr int kLanes = 4 * kPixels;
+  alignas(64) std::array<std::int32_t, kLanes> x, y;  // 1/256 pixel
+  alignas(64) std::array<float, kLanes> fx, fy;       // pixels
+  std::array<std::int32_t, 3> row;                    // edge k at the first pixel's centre, row y0
+  std::array<std::int32_t, 3> row_step;               // edge k, one row down
+  std::array<std::int32_t, 3> chunk_step;             // edge k, kPixels pixels right
+  std::array<std::int32_t, 3> a, b;                   // edge k's coefficients
+  int chunks = 0;                                     // vectors per row of the box
+  int last_pixels = 0;                                // pixels of the box in a row's last vector
+  float first_x = 0;                                  // centre of the box's first column
+
+  SmallTriangleLanes(const Setup& setup, const std::array<std::int64_t, kMaxSamples>& sample_dx,
+                     const std::array<std::int64_t, kMaxSamples>& sample_dy,
+                     const std::array<float, kMaxSamples>& sample_fx,
+                     const std::array<float, kMaxSamples>& sample_fy, int x0, int y0, int x1) {
+    for (int p = 0; p < kPixels; ++p) {
+      for (int s = 0; s < 4; ++s) {
+        x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
+        y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
+        fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
+        fy[4 * p + s] = sample_fy[s];
+      }
+    }
+    const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
+    const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
+    for (int k = 0; k < 3; ++k) {
+      row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
+      row_step[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
+      chunk_step[k] = static_cast<std::int32_t>(setup.a[k] * kPixels * kSubpixel);
+      a[k] = static_cast<std::int32_t>(setup.a[k]);
+      b[k] = static_cast<std::int32_t>(setup.b[k]);
+    }
+    chunks = (x1 - x0 + kPixels) / kPixels;
+    last_pixels = x1 - x0 + 1 - kPixels * (chunks - 1);  // 1..kPixels
+    first_x = static_cast<float>(x0) + 0.5f;
+  }
+};
+
 // Gouraud without texture: the lit colour (specular included) of a triangle from planes
 // f = c + dx x + dy y over pixel coordinates, lanes r, g, b, q: perspective-correct, the
 // colour is (f_r, f_g, f_b) / f_q with the planes of colour / w and 1 / w; where affine, the
@@ -719,43 +764,25 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
                                                                              int y1, int tile_x0,
                                                                              int tile_y0) {
   const Setup& setup = setups[index];
-  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
-  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
-  // Lane 4 p + s: sample s of pixel p of the four, at lane_x, lane_y from the first pixel's
-  // centre (in 1/256 pixel for the edges, in pixels for the depth). Inside the box, edge
-  // values (and these offsets) fit in 32 bits (fits_32_bits).
-  alignas(64) std::array<std::int32_t, 16> lane_x, lane_y;
-  alignas(64) std::array<float, 16> lane_fx, lane_fy;
-  for (int p = 0; p < 4; ++p) {
-    for (int s = 0; s < 4; ++s) {
-      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
-      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
-      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
-      lane_fy[4 * p + s] = sample_fy[s];
-    }
-  }
-  const __m512i lanes_x = _mm512_load_si512(lane_x.data());
-  const __m512i lanes_y = _mm512_load_si512(lane_y.data());
-  std::array<std::int32_t, 3> row, step_y;
+  const SmallTriangleLanes<4> lanes(setup, sample_dx, sample_dy, sample_fx, sample_fy, x0, y0, x1);
+  const __m512i lanes_x = _mm512_load_si512(lanes.x.data());
+  const __m512i lanes_y = _mm512_load_si512(lanes.y.data());
+  std::array<std::int32_t, 3> row = lanes.row;
   __m512i edge_lanes[3], chunk_step[3];
   for (int k = 0; k < 3; ++k) {
-    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
-    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
-    edge_lanes[k] = _mm512_add_epi32(
-        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
-        _mm512_mullo_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
-    chunk_step[k] = _mm512_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 4 * kSubpixel));
+    edge_lanes[k] = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_set1_epi32(lanes.a[k]), lanes_x),
+                                     _mm512_mullo_epi32(_mm512_set1_epi32(lanes.b[k]), lanes_y));
+    chunk_step[k] = _mm512_set1_epi32(lanes.chunk_step[k]);
   }
   const __m512 depth_lanes =
-      _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(setup.depth[1]), _mm512_load_ps(lane_fx.data())),
-                    _mm512_mul_ps(_mm512_set1_ps(setup.depth[2]), _mm512_load_ps(lane_fy.data())));
+      _mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(setup.depth[1]), _mm512_load_ps(lanes.fx.data())),
+                    _mm512_mul_ps(_mm512_set1_ps(setup.depth[2]), _mm512_load_ps(lanes.fy.data())));
   const __m512 depth_chunk_step = _mm512_set1_ps(4.0f * setup.depth[1]);
   const __m512i minus_one = _mm512_set1_epi32(-1);
   const __m512i id = _mm512_set1_epi32(static_cast<std::int32_t>(index));
-  const int chunks = (x1 - x0 + 4) / 4;
-  const int last_pixels = x1 - x0 + 1 - 4 * (chunks - 1);  // 1..4
-  const __mmask16 last_mask = static_cast<__mmask16>((1u << (4 * last_pixels)) - 1u);
-  const float first_x = static_cast<float>(x0) + 0.5f;
+  const int chunks = lanes.chunks;
+  const __mmask16 last_mask = static_cast<__mmask16>((1u << (4 * lanes.last_pixels)) - 1u);
+  const float first_x = lanes.first_x;
   for (int py = y0; py <= y1; ++py) {
     const float center_y = static_cast<float>(py) + 0.5f;
     __m512i edge[3];
@@ -779,7 +806,7 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
       for (int k = 0; k < 3; ++k) edge[k] = _mm512_add_epi32(edge[k], chunk_step[k]);
       depth = _mm512_add_ps(depth, depth_chunk_step);
     }
-    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+    for (int k = 0; k < 3; ++k) row[k] += lanes.row_step[k];
   }
 }
 #endif
@@ -792,42 +819,27 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
                                                                         int y0, int x1, int y1,
                                                                         int tile_x0, int tile_y0) {
   const Setup& setup = setups[index];
-  const std::int64_t start_x = static_cast<std::int64_t>(x0) * kSubpixel + kSubpixel / 2;
-  const std::int64_t start_y = static_cast<std::int64_t>(y0) * kSubpixel + kSubpixel / 2;
-  // Lane 4 p + s: sample s of pixel p of the two.
-  alignas(32) std::array<std::int32_t, 8> lane_x, lane_y;
-  alignas(32) std::array<float, 8> lane_fx, lane_fy;
-  for (int p = 0; p < 2; ++p) {
-    for (int s = 0; s < 4; ++s) {
-      lane_x[4 * p + s] = static_cast<std::int32_t>(p * kSubpixel + sample_dx[s]);
-      lane_y[4 * p + s] = static_cast<std::int32_t>(sample_dy[s]);
-      lane_fx[4 * p + s] = static_cast<float>(p) + sample_fx[s];
-      lane_fy[4 * p + s] = sample_fy[s];
-    }
-  }
-  const __m256i lanes_x = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_x.data()));
-  const __m256i lanes_y = _mm256_load_si256(reinterpret_cast<const __m256i*>(lane_y.data()));
-  std::array<std::int32_t, 3> row, step_y;
+  const SmallTriangleLanes<2> lanes(setup, sample_dx, sample_dy, sample_fx, sample_fy, x0, y0, x1);
+  const __m256i lanes_x = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.x.data()));
+  const __m256i lanes_y = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.y.data()));
+  std::array<std::int32_t, 3> row = lanes.row;
   __m256i edge_lanes[3], chunk_step[3];
   for (int k = 0; k < 3; ++k) {
-    row[k] = static_cast<std::int32_t>(setup.a[k] * start_x + setup.b[k] * start_y + setup.c[k]);
-    step_y[k] = static_cast<std::int32_t>(setup.b[k] * kSubpixel);
-    edge_lanes[k] = _mm256_add_epi32(
-        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k])), lanes_x),
-        _mm256_mullo_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(setup.b[k])), lanes_y));
-    chunk_step[k] = _mm256_set1_epi32(static_cast<std::int32_t>(setup.a[k] * 2 * kSubpixel));
+    edge_lanes[k] = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_set1_epi32(lanes.a[k]), lanes_x),
+                                     _mm256_mullo_epi32(_mm256_set1_epi32(lanes.b[k]), lanes_y));
+    chunk_step[k] = _mm256_set1_epi32(lanes.chunk_step[k]);
   }
   const __m256 depth_lanes =
-      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(setup.depth[1]), _mm256_load_ps(lane_fx.data())),
-                    _mm256_mul_ps(_mm256_set1_ps(setup.depth[2]), _mm256_load_ps(lane_fy.data())));
+      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(setup.depth[1]), _mm256_load_ps(lanes.fx.data())),
+                    _mm256_mul_ps(_mm256_set1_ps(setup.depth[2]), _mm256_load_ps(lanes.fy.data())));
   const __m256 depth_chunk_step = _mm256_set1_ps(2.0f * setup.depth[1]);
   const __m256i minus_one = _mm256_set1_epi32(-1);
   const __m256i id = _mm256_set1_epi32(static_cast<std::int32_t>(index));
-  const int chunks = (x1 - x0 + 2) / 2;
+  const int chunks = lanes.chunks;
   // An odd box width: the last vector's second pixel lies outside the box.
-  const __m256i last_valid =
-      (x1 - x0) % 2 == 0 ? _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0) : _mm256_set1_epi32(-1);
-  const float first_x = static_cast<float>(x0) + 0.5f;
+  const __m256i last_valid = lanes.last_pixels == 1 ? _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0)
+                                                    : _mm256_set1_epi32(-1);
+  const float first_x = lanes.first_x;
   for (int py = y0; py <= y1; ++py) {
     const float center_y = static_cast<float>(py) + 0.5f;
     __m256i edge[3];
@@ -856,7 +868,7 @@ void Renderer::Impl::raster_small_triangle_4x(std::uint32_t index, int x0, int y
       for (int k = 0; k < 3; ++k) edge[k] = _mm256_add_epi32(edge[k], chunk_step[k]);
       depth = _mm256_add_ps(depth, depth_chunk_step);
     }
-    for (int k = 0; k < 3; ++k) row[k] += step_y[k];
+    for (int k = 0; k < 3; ++k) row[k] += lanes.row_step[k];
   }
 }
 #endif
