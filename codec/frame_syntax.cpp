@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "codec/model_priors.h"
 #include "core/error.h"
@@ -187,6 +188,7 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
       params.region_of[i] = static_cast<int>(k);
       own.push_back(j);
       region.faps.push_back(in.faps[j]);
+      region.index.push_back(static_cast<std::uint8_t>(i));
       region.fap_set.set(i);
     }
     region.tree_bits = tree_bits_for(in.patterns.size());
@@ -196,7 +198,11 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
       const double rep_step = params.step[fap_index(table.rep_fap)];
       for (std::size_t j : own)
         table.ratio.push_back(pattern.alpha[j] * rep_step / params.step[fap_index(in.faps[j])]);
-      for (double r : table.ratio) table.norm2 += r * r;
+      for (double r : table.ratio) {
+        table.norm2 += r * r;
+        table.max_ratio = std::isfinite(r) ? std::max(table.max_ratio, std::fabs(r))
+                                           : std::numeric_limits<double>::infinity();
+      }
       region.patterns.push_back(std::move(table));
     }
 
@@ -235,6 +241,12 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
       set_tree_priors(models.pattern_tree, p + 1, region.tree_bits, row);
     }
   }
+  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
+    if (params.region_of[fap_index(fap)] < 0)
+      params.plain.push_back(static_cast<std::uint8_t>(fap_index(fap)));
+  for (const std::size_t i : params.plain) params.is_plain[i] = 1;
+  for (std::size_t i = 0; i < kFapCount; ++i)
+    params.slot[i] = static_cast<std::uint8_t>(params.region_of[i] + 1);
   return params;
 }
 
@@ -242,6 +254,7 @@ void CodingState::reset(const CodingParams& params) {
   have_prev = false;
   prev_frame_number = 0;
   prev_mask.reset();
+  prev_present.fill(0);
   prev_level.fill(0);
   prev_delta_ctx.fill(1);
   prev_viseme = Viseme{};
@@ -250,13 +263,15 @@ void CodingState::reset(const CodingParams& params) {
   prev_rep.assign(params.regions.size(), 0);
   prev_mode.assign(params.regions.size(), -1);
   last_change.fill(0);
-  have_change.reset();
+  have_change.fill(0);
   err_hold.fill(0);
   err_velocity.fill(0);
+  next_velocity.fill(0);
   rep_last_change.assign(params.regions.size(), 0);
   rep_have_change.assign(params.regions.size(), 0);
   rep_err_hold.assign(params.regions.size(), 0);
   rep_err_velocity.assign(params.regions.size(), 0);
+  rep_next_velocity.assign(params.regions.size(), 0);
   models = params.initial;
 }
 
@@ -279,47 +294,117 @@ inline void track_error(std::uint64_t& sum, std::int64_t error) {
 
 }  // namespace
 
+namespace {
+
+// round() of a product already known to be in range (round_level without its check).
+inline std::int64_t round_in_range(double x) {
+  const auto rounded = static_cast<std::int64_t>(std::fabs(x) + 0.5);
+  return x < 0 ? -rounded : rounded;
+}
+
+// A region whose FAPs are all masked (for mode temporal: masked in the previous frame too)
+// and whose products ratio x R and ratio x (R - R') are known to be in range: one loop
+// without branches per mode.
+template <int Mode>
+bool predict_region_fast(const RegionTable& region, const PatternTable& pattern, double rep,
+                         double rep_motion, const CodingState& state, const FrameSyntax& frame,
+                         std::array<std::int64_t, kFapCount>& level,
+                         std::array<std::int64_t, kFapCount>& motion) {
+  const std::uint8_t* index = region.index.data();
+  const double* ratio = pattern.ratio.data();
+  const std::size_t count = region.index.size();
+  bool bad = false;
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::size_t i = index[j];
+    const std::int64_t moved = round_in_range(ratio[j] * rep_motion);
+    std::int64_t value = 0;
+    if constexpr (Mode == wire::kResidualTemporal) {
+      value = state.prev_level[i] + moved + state.next_velocity[i] + frame.coded[i];
+    } else if constexpr (Mode == wire::kResidualSpatial) {
+      value = round_in_range(ratio[j] * rep) + frame.coded[i];
+    } else {
+      value = round_in_range(ratio[j] * rep);  // |round(x)| <= 2^40 when |x| < 2^40
+    }
+    if constexpr (Mode != wire::kResidualNone) bad |= level_out_of_range(value);
+    motion[i] = moved;
+    level[i] = value;
+  }
+  return !bad;
+}
+
+// Any mask, any values: every FAP tested and checked on its own.
+bool predict_region_general(const RegionTable& region, const PatternTable& pattern,
+                            const RegionSyntax& rs, double rep, double rep_motion,
+                            const CodingState& state, const FrameSyntax& frame,
+                            std::array<std::int64_t, kFapCount>& level,
+                            std::array<std::int64_t, kFapCount>& motion) {
+  const double* ratio = pattern.ratio.data();
+  const bool temporal = rs.mode == wire::kResidualTemporal;
+  const bool residual = rs.mode != wire::kResidualNone;
+  bool bad = false;
+  for (std::size_t j = 0; j < region.index.size(); ++j) {
+    const std::size_t i = region.index[j];
+    if (!frame.mask[i]) continue;
+    std::int64_t moved = 0;
+    std::int64_t spatial = 0;
+    bad |= !round_level(ratio[j] * rep_motion, moved);
+    const bool from_previous = temporal && state.prev_mask[i];
+    // The spatial prediction is only checked where it is used.
+    bad |= !round_level(ratio[j] * rep, spatial) && !from_previous;
+    const std::int64_t prediction =
+        from_previous ? state.prev_level[i] + moved + velocity(state, i) : spatial;
+    const std::int64_t value = prediction + (residual ? frame.coded[i] : 0);
+    bad |= level_out_of_range(value);
+    motion[i] = moved;
+    level[i] = value;
+  }
+  return !bad;
+}
+
+}  // namespace
+
 // Damage is collected in a flag and checked once per region: the checks never fire on a
-// good stream, and the per-FAP work stays free of early exits.
+// good stream, and the per-FAP work stays free of early exits. The common case (a region
+// fully masked, values far from the limits) takes a loop specialised for its mode.
 bool reconstruct_levels(const CodingParams& params, const CodingState& state,
                         const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
                         std::array<std::int64_t, kFapCount>& motion) {
+  const std::bitset<kFapCount> unmasked = ~frame.mask;
+  const std::bitset<kFapCount> unmasked_before = ~state.prev_mask;
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionSyntax& rs = frame.region[k];
     if (!rs.active) continue;
     if (level_out_of_range(rs.rep)) return false;
     const RegionTable& region = params.regions[k];
     const PatternTable& pattern = region.patterns[static_cast<std::size_t>(rs.pattern)];
-    const double* ratio = pattern.ratio.data();
-    const int* faps = region.faps.data();
-    const std::size_t count = region.faps.size();
-    const bool temporal = rs.mode == wire::kResidualTemporal;
-    const bool residual = rs.mode != wire::kResidualNone;
     const double rep = static_cast<double>(rs.rep);
     const double rep_motion = static_cast<double>(rs.rep - state.prev_rep[k]);
-    bool bad = false;
-    for (std::size_t j = 0; j < count; ++j) {
-      const std::size_t i = fap_index(faps[j]);
-      if (!frame.mask[i]) continue;
-      std::int64_t moved = 0;
-      std::int64_t spatial = 0;
-      bad |= !round_level(ratio[j] * rep_motion, moved);
-      const bool from_previous = temporal && state.prev_mask[i];
-      // The spatial prediction is only checked where it is used.
-      bad |= !round_level(ratio[j] * rep, spatial) && !from_previous;
-      const std::int64_t prediction =
-          from_previous ? state.prev_level[i] + moved + velocity(state, i) : spatial;
-      const std::int64_t value = prediction + (residual ? frame.coded[i] : 0);
-      bad |= level_out_of_range(value);
-      motion[i] = moved;
-      level[i] = value;
+    const double limit = static_cast<double>(wire::kMaxLevel);
+    const bool temporal = rs.mode == wire::kResidualTemporal;
+    const bool fast = (region.fap_set & unmasked).none() &&
+                      std::fabs(pattern.max_ratio * rep_motion) < limit &&
+                      (temporal ? (region.fap_set & unmasked_before).none()
+                                : std::fabs(pattern.max_ratio * rep) < limit);
+    bool good = false;
+    if (!fast) {
+      good =
+          predict_region_general(region, pattern, rs, rep, rep_motion, state, frame, level, motion);
+    } else if (rs.mode == wire::kResidualNone) {
+      good = predict_region_fast<wire::kResidualNone>(region, pattern, rep, rep_motion, state,
+                                                      frame, level, motion);
+    } else if (rs.mode == wire::kResidualSpatial) {
+      good = predict_region_fast<wire::kResidualSpatial>(region, pattern, rep, rep_motion, state,
+                                                         frame, level, motion);
+    } else {
+      good = predict_region_fast<wire::kResidualTemporal>(region, pattern, rep, rep_motion, state,
+                                                          frame, level, motion);
     }
-    if (bad) return false;
+    if (!good) return false;
   }
   const bool intra = !state.have_prev;
   bool bad = false;
-  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
-    if (params.region_of[i] >= 0 || !frame.mask[i]) continue;
+  for (const std::size_t i : params.plain) {
+    if (!frame.mask[i]) continue;
     motion[i] = 0;
     const bool from_previous = !intra && state.prev_mask[i];
     const std::int64_t value =
@@ -330,10 +415,101 @@ bool reconstruct_levels(const CodingParams& params, const CodingState& state,
   return !bad;
 }
 
+namespace {
+
+// The per-FAP part of advance_state(), written without branches over plain arrays so that
+// it vectorises (spec "Velocity", contexts 6.3). Integers only: every version computes the
+// same values. The error sums stay below 2^23 (E <= 4 x 2^20), so they compare as signed.
+// The AVX2 version is picked at load time where the processor has it (GCC, no sanitizer:
+// an ifunc); the default one is plain x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FAPX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FAPX_VECTOR_CLONES
+#endif
+
+inline std::int64_t decayed(std::int64_t sum, std::int64_t error) {
+  const std::int64_t magnitude = error < 0 ? -error : error;
+  return sum - (sum >> 2) + (magnitude < (1 << 20) ? magnitude : (1 << 20));
+}
+
+struct FapInputs {
+  const std::int64_t* level;
+  const std::int64_t* motion;
+  const std::int64_t* coded;
+  const std::int64_t* present;   // 1: masked in this frame
+  const std::int64_t* plain;     // 1: plain FAP, 0: region FAP
+  const std::int64_t* residual;  // 1: region FAP whose region has a residual this frame
+  std::int64_t inter;            // 1 when this is not the packet's first frame
+  std::int64_t* context;         // out: the FAP's context c for the next frame
+};
+
+FAPX_VECTOR_CLONES
+void advance_faps(CodingState& __restrict state, const FapInputs& in) {
+  const std::int64_t* __restrict level = in.level;
+  const std::int64_t* __restrict motion = in.motion;
+  const std::int64_t* __restrict coded = in.coded;
+  const std::int64_t* __restrict present = in.present;
+  const std::int64_t* __restrict plain = in.plain;
+  const std::int64_t* __restrict residual = in.residual;
+  const std::int64_t inter = in.inter;
+  std::int64_t* __restrict context_out = in.context;
+  // Flags are 0 or 1; -flag is the mask of a select (a ternary here would be control flow
+  // to the vectoriser).
+  auto select = [](std::int64_t flag, std::int64_t a, std::int64_t b) {
+    return b ^ ((a ^ b) & -flag);
+  };
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    const std::int64_t here = present[i];
+    // A FAP has a change to carry when it is masked in this frame and in the previous one;
+    // one absent from a frame loses its previous change.
+    const std::int64_t both = here & state.prev_present[i] & inter;
+    const std::int64_t had = state.have_change[i];
+    const std::int64_t previous = state.prev_level[i];
+    const std::int64_t value = level[i];
+    const std::int64_t change = value - previous - motion[i];
+    const auto hold = static_cast<std::int64_t>(state.err_hold[i]);
+    const auto held_velocity = static_cast<std::int64_t>(state.err_velocity[i]);
+    const std::int64_t last = state.last_change[i];
+    const std::int64_t new_hold = decayed(hold, change);
+    const std::int64_t new_velocity =
+        select(had, decayed(held_velocity, change - last), held_velocity);
+    state.err_hold[i] = static_cast<std::uint64_t>(select(both, new_hold, hold));
+    state.err_velocity[i] = static_cast<std::uint64_t>(select(both, new_velocity, held_velocity));
+    state.last_change[i] = select(both, change, last);
+    state.next_velocity[i] = change & -(both & static_cast<std::int64_t>(new_velocity < new_hold));
+    state.have_change[i] = both;
+    state.prev_level[i] = select(here, value, previous);
+    state.prev_present[i] = here;
+    // Context c: |coded| capped at 2 after a region with residual, 0 after one without; for
+    // plain FAPs the same after an inter delta, 1 after an intra value.
+    const std::int64_t residual_value = coded[i];
+    const std::int64_t magnitude = residual_value < 0 ? -residual_value : residual_value;
+    const std::int64_t capped = magnitude < kPlainContexts - 1 ? magnitude : kPlainContexts - 1;
+    const std::int64_t is_plain = plain[i];
+    const std::int64_t keep_capped = select(is_plain, both, residual[i]);
+    context_out[i] = select(keep_capped, capped, is_plain);
+  }
+}
+
+}  // namespace
+
+void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out) {
+  static_assert(kFapCount > 64 && kFapCount <= 128);
+  const std::uint64_t low = (mask & std::bitset<kFapCount>(~std::uint64_t{0})).to_ullong();
+  const std::uint64_t high = (mask >> 64).to_ullong();
+  for (std::size_t i = 0; i < 64; ++i) out[i] = static_cast<std::int64_t>((low >> i) & 1);
+  for (std::size_t i = 64; i < kFapCount; ++i)
+    out[i] = static_cast<std::int64_t>((high >> (i - 64)) & 1);
+}
+
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion) {
   const bool intra = !state.have_prev;
+  // Per slot (0: plain FAPs, k + 1: region k): 1 when region k has a residual this frame.
+  std::array<std::uint8_t, wire::kMaxRegions + 1> residual_in_slot{};
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionSyntax& rs = frame.region[k];
     if (!rs.active) continue;
@@ -345,40 +521,26 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
       state.rep_last_change[k] = change;
       state.rep_have_change[k] = 1;
     }
+    const bool use =
+        (state.rep_have_change[k] != 0) & (state.rep_err_velocity[k] < state.rep_err_hold[k]);
+    state.rep_next_velocity[k] = use ? state.rep_last_change[k] : 0;
     state.prev_pattern[k] = rs.pattern;
     state.prev_rep[k] = rs.rep;
     state.prev_mode[k] = rs.mode;
+    residual_in_slot[k + 1] = rs.mode != wire::kResidualNone;
   }
-  // A FAP has a change to carry when it is masked in this frame and in the previous one:
-  // set for the whole mask at once (not one read-modify-write of a bitset word per FAP).
-  const std::bitset<kFapCount> had_change = state.have_change;
-  std::bitset<kFapCount> in_both;
-  if (!intra) in_both = frame.mask & state.prev_mask;
-  in_both.reset(0);
-  in_both.reset(1);
-  state.have_change = in_both;
+  std::array<std::int64_t, kFapCount> residual;
+  for (std::size_t i = 0; i < kFapCount; ++i) residual[i] = residual_in_slot[params.slot[i]];
+  std::array<std::int64_t, kFapCount> present;
+  mask_lanes(frame.mask, present);
+  std::array<std::int64_t, kFapCount> context;
+  advance_faps(state,
+               FapInputs{level.data(), motion.data(), frame.coded.data(), present.data(),
+                         params.is_plain.data(), residual.data(), intra ? 0 : 1, context.data()});
   for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
-    if (!frame.mask[i]) continue;
-    const int region = params.region_of[i];
-    const bool region_fap = region >= 0;
-    const bool from_previous = in_both[i];
-    // Context c (spec 6.3): |coded| capped at 2; 1 after an intra plain FAP, 0 after a
-    // region without residual.
-    const bool coded =
-        !region_fap || frame.region[static_cast<std::size_t>(region)].mode != wire::kResidualNone;
-    const std::uint64_t capped =
-        std::min<std::uint64_t>(magnitude_of(frame.coded[i]), kPlainContexts - 1);
-    const std::uint64_t context = !region_fap && !from_previous ? 1 : coded ? capped : 0;
-    state.prev_delta_ctx[i] = static_cast<std::uint8_t>(context);
-    if (from_previous) {
-      const std::int64_t change = level[i] - state.prev_level[i] - motion[i];
-      track_error(state.err_hold[i], change);
-      std::uint64_t velocity_error = state.err_velocity[i];
-      track_error(velocity_error, change - state.last_change[i]);
-      if (had_change[i]) state.err_velocity[i] = velocity_error;
-      state.last_change[i] = change;
-    }
-    state.prev_level[i] = level[i];
+    const std::uint8_t old = state.prev_delta_ctx[i];
+    const auto now = static_cast<std::uint8_t>(context[i]);
+    state.prev_delta_ctx[i] = old ^ ((old ^ now) & static_cast<std::uint8_t>(-present[i]));
   }
   state.prev_mask = frame.mask;
   if (frame.mask[0]) state.prev_viseme = frame.viseme;

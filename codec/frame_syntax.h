@@ -40,11 +40,15 @@ struct PatternTable {
   int rep_fap = 0;
   std::vector<double> ratio;  // one per FAP of the region (RegionTable::faps order)
   double norm2 = 0;           // sum of ratio^2 in that order: the encoder's full-mask projection
+  // max |ratio| (+inf when a ratio is not finite): |max_ratio x R| < 2^40 proves every
+  // round(ratio x R) of the pattern in range at once (binary64 products are monotonic).
+  double max_ratio = 0;
 };
 
 struct RegionTable {
   std::string name;
-  std::vector<int> faps;  // the FAPs this region owns (a FAP belongs to its first region)
+  std::vector<int> faps;            // the FAPs this region owns (a FAP belongs to its first region)
+  std::vector<std::uint8_t> index;  // fap_index() of each of faps
   std::vector<PatternTable> patterns;
   int tree_bits = 0;               // ceil(log2(patterns.size()))
   std::bitset<kFapCount> fap_set;  // the same FAPs as a mask
@@ -85,8 +89,11 @@ struct CodingParams {
   bool patterns_only = false;
   std::bitset<kFapCount> header_mask;
   std::vector<RegionTable> regions;
-  std::array<int, kFapCount> region_of{};  // region index, -1: coded as a plain FAP
-  Models initial;                          // models at the start of every packet
+  std::array<int, kFapCount> region_of{};          // region index, -1: coded as a plain FAP
+  std::vector<std::uint8_t> plain;                 // fap_index() of the low-level FAPs of no region
+  std::array<std::int64_t, kFapCount> is_plain{};  // 1 at those indices (a vector lane each)
+  std::array<std::uint8_t, kFapCount> slot{};      // region_of + 1 (0: plain)
+  Models initial;                                  // models at the start of every packet
 };
 
 // quant_mode, fap_quant, max_error as in the stream header. Throws fapx::Error naming
@@ -123,6 +130,7 @@ struct CodingState {
   // the caller after reset() (it comes from the packet framing, not from the models).
   std::int64_t packet_first_frame = 0;
   std::bitset<kFapCount> prev_mask;
+  std::array<std::int64_t, kFapCount> prev_present{};  // prev_mask, 0 or 1 per FAP
   std::array<std::int64_t, kFapCount> prev_level{};
   std::array<std::uint8_t, kFapCount> prev_delta_ctx{};
   Viseme prev_viseme;
@@ -135,30 +143,29 @@ struct CodingState {
   // further change" and "the same change again" would have been. No bits are spent: both
   // sides compute them from decoded levels.
   std::array<std::int64_t, kFapCount> last_change{};
-  std::bitset<kFapCount> have_change;
+  std::array<std::int64_t, kFapCount> have_change{};  // 0 or 1
   std::array<std::uint64_t, kFapCount> err_hold{};
   std::array<std::uint64_t, kFapCount> err_velocity{};
+  // The velocity term of the next frame's temporal prediction, kept by advance_state()
+  // (the test on the error sums is made once per frame, where they are updated).
+  std::array<std::int64_t, kFapCount> next_velocity{};
   std::vector<std::int64_t> rep_last_change;  // the same for each region's rep_level
   std::vector<char> rep_have_change;
   std::vector<std::uint64_t> rep_err_hold;
   std::vector<std::uint64_t> rep_err_velocity;
+  std::vector<std::int64_t> rep_next_velocity;
   Models models;
 
   void reset(const CodingParams& params);
 };
 
-// The velocity term of the temporal predictions of FAP index i and of region k's rep_level.
-// (& rather than &&, and a select: the comparison depends on the data, a branch on it
-// would be mispredicted often.)
+// The velocity term of the temporal predictions of FAP index i and of region k's rep_level:
+// the previous change when there is one and E_vel < E_hold, else 0 (spec "Velocity").
 inline std::int64_t velocity(const CodingState& state, std::size_t i) {
-  const int use = static_cast<int>(state.have_change[i]) &
-                  static_cast<int>(state.err_velocity[i] < state.err_hold[i]);
-  return use ? state.last_change[i] : 0;
+  return state.next_velocity[i];
 }
 inline std::int64_t rep_velocity(const CodingState& state, std::size_t k) {
-  const int use = static_cast<int>(state.rep_have_change[k] != 0) &
-                  static_cast<int>(state.rep_err_velocity[k] < state.rep_err_hold[k]);
-  return use ? state.rep_last_change[k] : 0;
+  return state.rep_next_velocity[k];
 }
 // rep_level predicted for an inter frame.
 inline std::int64_t rep_prediction(const CodingState& state, std::size_t k) {
@@ -193,6 +200,8 @@ inline bool round_level(double x, std::int64_t& out) {
 bool reconstruct_levels(const CodingParams& params, const CodingState& state,
                         const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
                         std::array<std::int64_t, kFapCount>& motion);
+// mask as 0 or 1 per FAP.
+void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out);
 // Carries the frame into the state for the next frame.
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,

@@ -8,6 +8,9 @@
 // codec_speed --coder: the integer coder alone (spec/bitstream.md 5.3), nanoseconds per
 // decoded integer on two generated sources, over one range decoder and over two and four
 // independent ones interleaved (what a format with several coders per packet would gain).
+// codec_speed --decode-only [FRAMES] [REPEATS]: the four rows of the 68-FAP tracks, each
+// stream encoded once (not timed) and decoded REPEATS times (default 10); for profiling the
+// decoder alone (`perf record build/bench/codec/codec_speed --decode-only`).
 #include <time.h>
 
 #include <algorithm>
@@ -220,6 +223,50 @@ void coder_bench() {
   }
 }
 
+// The decoder alone: the stream is encoded once, then decoded `repeats` times; prints the
+// fastest run and the mean.
+void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
+                 int repeats) {
+  fapx::EncodeOptions options;
+  options.quant = 1;
+  options.patterns_only = patterns_only;
+  std::vector<std::uint8_t> stream;
+  {
+    fapx::StreamEncoder encoder(fapx::TrackInfo{"2.1", "speed", 25}, fapx::default_codebook(),
+                                options);
+    encoder.set_keep_frame_info(false);
+    for (std::size_t f = 0; f < track.size(); ++f)
+      encoder.push(track[f], static_cast<long>(f), stream);
+    encoder.finish(stream);
+  }
+  double checksum = 0;
+  std::uint64_t frames = 0;
+  double best = 0;
+  double total = 0;
+  for (int r = 0; r < repeats; ++r) {
+    frames = 0;
+    const double start = cpu_seconds();
+    fapx::StreamDecoder decoder(
+        "speed", fapx::DecodeOptions{},
+        [&](const fapx::FapFrame& frame, long, std::uint64_t, const fapx::FrameInfo&) {
+          checksum += frame.value[2];
+          ++frames;
+        });
+    decoder.feed(stream);
+    decoder.finish();
+    const double s = cpu_seconds() - start;
+    total += s;
+    if (r == 0 || s < best) best = s;
+  }
+  const double n = static_cast<double>(track.size());
+  std::printf(
+      "%-9s %-14s %8zu frames, %6.1f bits/frame: decode %9.0f frames/s fastest, %9.0f mean%s\n",
+      name, patterns_only ? "patterns-only" : "Q=1", track.size(),
+      8.0 * static_cast<double>(stream.size()) / n, n / best, n * repeats / total,
+      frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
+  if (checksum == 12345.678) std::printf("\n");  // keeps the sink from being optimised away
+}
+
 }  // namespace
 
 // Real facial motion for comparison: the Xface tracks of ../shared/data (48 of the 68
@@ -247,6 +294,18 @@ std::vector<fapx::FapFrame> make_real_track(long frames) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string_view(argv[1]) == "--coder") {
     coder_bench();
+    return 0;
+  }
+  if (argc > 1 && std::string_view(argv[1]) == "--decode-only") {
+    const long frames = argc > 2 ? std::atol(argv[2]) : 50000;
+    const int repeats = argc > 3 ? std::max(1, std::atoi(argv[3])) : 10;
+    std::printf("codec_speed --decode-only: thread CPU time, all 68 FAPs, default codebook\n");
+    const auto keyframes = make_keyframe_track(frames);
+    decode_only("keyframe", keyframes, false, repeats);
+    decode_only("keyframe", keyframes, true, repeats);
+    const auto noisy = make_noisy_track(frames);
+    decode_only("noisy", noisy, false, repeats);
+    decode_only("noisy", noisy, true, repeats);
     return 0;
   }
   const long frames = argc > 1 ? std::atol(argv[1]) : 200000;
