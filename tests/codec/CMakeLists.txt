@@ -4,6 +4,7 @@ add_executable(codec_tests
   golden_test.cpp
   stream_format_test.cpp
   real_data_test.cpp
+  recon_test.cpp
   search_test.cpp
   stream_test.cpp)
 target_link_libraries(codec_tests PRIVATE fapx_codec fapx_test_support)
