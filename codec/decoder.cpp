@@ -174,8 +174,8 @@ struct StreamDecoder::Impl {
       codec::advance_state(params, state, syntax, level, motion);
       FapFrame& frame = out_frames[f];
       frame.mask = syntax.mask;
-      for (std::size_t i = kFirstLowLevelFap - 1; i < kFapCount; ++i)
-        frame.value[i] = syntax.mask[i] ? static_cast<double>(level[i]) * params.step[i] : 0.0;
+      // state.prev_present is this frame's mask now, one lane per FAP.
+      codec::levels_to_fapu(level, state.prev_present, params.step, frame.value);
       frame.viseme = syntax.mask.test(0) ? syntax.viseme : Viseme{};
       frame.expression = syntax.mask.test(1) ? syntax.expression : Expression{};
       out_numbers[f] = syntax.frame_number;

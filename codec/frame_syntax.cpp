@@ -1,6 +1,7 @@
 #include "codec/frame_syntax.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -495,6 +496,24 @@ void advance_faps(CodingState& __restrict state, const FapInputs& in) {
 
 }  // namespace
 
+FAPX_VECTOR_CLONES
+void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
+                    const std::array<std::int64_t, kFapCount>& present,
+                    const std::array<double, kFapCount>& step, std::array<double, kFapCount>& out) {
+  // |level| <= 2^40 (reconstruct_levels checked it): level + 1.5 x 2^52 as the bits of a
+  // binary64 is exactly level + 1.5 x 2^52, so subtracting that gives double(level) exactly,
+  // with integer and double vector instructions (x86 has no int64-to-double vector before
+  // AVX-512).
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 x 2^52
+  const auto magic_bits = std::bit_cast<std::int64_t>(kMagic);
+  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+    const double value = std::bit_cast<double>(level[i] + magic_bits) - kMagic;
+    const auto bits = std::bit_cast<std::int64_t>(value * step[i]) & -present[i];
+    out[i] = std::bit_cast<double>(bits);
+  }
+}
+
+FAPX_VECTOR_CLONES
 void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out) {
   static_assert(kFapCount > 64 && kFapCount <= 128);
   const std::uint64_t low = (mask & std::bitset<kFapCount>(~std::uint64_t{0})).to_ullong();

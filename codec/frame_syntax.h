@@ -200,6 +200,11 @@ inline bool round_level(double x, std::int64_t& out) {
 bool reconstruct_levels(const CodingParams& params, const CodingState& state,
                         const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
                         std::array<std::int64_t, kFapCount>& motion);
+// out[i] = level[i] x step[i] where present[i] (1), else 0, for the low-level FAPs: the
+// decoded values in FAPU (spec 8), the same binary64 products as one by one.
+void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
+                    const std::array<std::int64_t, kFapCount>& present,
+                    const std::array<double, kFapCount>& step, std::array<double, kFapCount>& out);
 // mask as 0 or 1 per FAP.
 void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out);
 // Carries the frame into the state for the next frame.

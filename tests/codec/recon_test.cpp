@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <bitset>
 #include <cmath>
 #include <cstdint>
@@ -296,6 +297,38 @@ TEST(Reconstruct, MatchesTheSpecWithOtherStepsAndCodebooks) {
       fapx::testing::hand_codebook(), wire::kQuantModeFapQuant, 2, 0, false, all_faps(), "t");
   compare_on_random_frames(hand, 4, 5000, damaged, fast);
   EXPECT_GT(damaged, 10);
+}
+
+}  // namespace
+}  // namespace fapx::codec
+
+namespace fapx::codec {
+namespace {
+
+TEST(Reconstruct, LevelsToFapuIsTheProductOrZero) {
+  std::mt19937 rng(5);
+  std::array<std::int64_t, kFapCount> level{}, present{};
+  std::array<double, kFapCount> step{}, out{};
+  const std::array<std::int64_t, 8> edges = {
+      0,    1, -1, wire::kMaxLevel, -wire::kMaxLevel, wire::kMaxLevel - 1, -(wire::kMaxLevel - 1),
+      12345};
+  for (int round = 0; round < 200; ++round) {
+    for (std::size_t i = 0; i < kFapCount; ++i) {
+      level[i] = round < 8 ? edges[static_cast<std::size_t>(round)]
+                           : std::uniform_int_distribution<std::int64_t>(-wire::kMaxLevel,
+                                                                         wire::kMaxLevel)(rng) >>
+                                 (rng() % 41);
+      present[i] = rng() % 5 != 0;
+      step[i] = std::uniform_real_distribution<double>(0.01, 40.0)(rng);
+    }
+    out.fill(-7.0);
+    levels_to_fapu(level, present, step, out);
+    for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
+      const double expected = present[i] ? static_cast<double>(level[i]) * step[i] : 0.0;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(out[i]), std::bit_cast<std::uint64_t>(expected))
+          << "level " << level[i] << " step " << step[i];
+    }
+  }
 }
 
 }  // namespace
