@@ -297,12 +297,6 @@ inline void track_error(std::uint64_t& sum, std::int64_t error) {
 
 namespace {
 
-// round() of a product already known to be in range (round_level without its check).
-inline std::int64_t round_in_range(double x) {
-  const auto rounded = static_cast<std::int64_t>(std::fabs(x) + 0.5);
-  return x < 0 ? -rounded : rounded;
-}
-
 // A region whose FAPs are all masked (for mode temporal: masked in the previous frame too)
 // and whose products ratio x R and ratio x (R - R') are known to be in range: one loop
 // without branches per mode.
@@ -317,14 +311,14 @@ bool predict_region_fast(const RegionTable& region, const PatternTable& pattern,
   bool bad = false;
   for (std::size_t j = 0; j < count; ++j) {
     const std::size_t i = index[j];
-    const std::int64_t moved = round_in_range(ratio[j] * rep_motion);
+    const std::int64_t moved = round_known_in_range(ratio[j] * rep_motion);
     std::int64_t value = 0;
     if constexpr (Mode == wire::kResidualTemporal) {
       value = state.prev_level[i] + moved + state.next_velocity[i] + frame.coded[i];
     } else if constexpr (Mode == wire::kResidualSpatial) {
-      value = round_in_range(ratio[j] * rep) + frame.coded[i];
+      value = round_known_in_range(ratio[j] * rep) + frame.coded[i];
     } else {
-      value = round_in_range(ratio[j] * rep);  // |round(x)| <= 2^40 when |x| < 2^40
+      value = round_known_in_range(ratio[j] * rep);  // |round(x)| <= 2^40 when |x| < 2^40
     }
     if constexpr (Mode != wire::kResidualNone) bad |= level_out_of_range(value);
     motion[i] = moved;

@@ -182,15 +182,17 @@ inline bool region_active(const RegionTable& region, const std::bitset<kFapCount
   return (region.fap_set & mask).any();
 }
 
+// round(x) (half away from zero) for |x| < 2^40. x + copysign(0.5, x) is the spec's
+// trunc(x + 0.5) for x >= 0 and, negated exactly, its 0.5 - x otherwise: the same binary64
+// sum, so truncating it gives the spec's value, without a branch or select on the sign.
+inline std::int64_t round_known_in_range(double x) {
+  return static_cast<std::int64_t>(x + std::copysign(0.5, x));
+}
+
 // round(x) as a level, false when x is beyond what a level may be.
 inline bool round_level(double x, std::int64_t& out) {
-  // Half away from zero: trunc(|x| + 0.5) with the sign of x. |x| + 0.5 is the same
-  // binary64 sum as 0.5 - x for negative x, so this is the spec's formula, without a
-  // branch on the sign (which the data makes unpredictable).
-  const double magnitude = std::fabs(x);
-  if (!(magnitude < static_cast<double>(wire::kMaxLevel))) return false;
-  const auto rounded = static_cast<std::int64_t>(magnitude + 0.5);
-  out = x < 0 ? -rounded : rounded;
+  if (!(std::fabs(x) < static_cast<double>(wire::kMaxLevel))) return false;
+  out = round_known_in_range(x);
   return true;
 }
 

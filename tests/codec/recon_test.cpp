@@ -333,3 +333,44 @@ TEST(Reconstruct, LevelsToFapuIsTheProductOrZero) {
 
 }  // namespace
 }  // namespace fapx::codec
+
+namespace fapx::codec {
+namespace {
+
+TEST(Reconstruct, RoundIsHalfAwayFromZeroAsTheSpecWritesIt) {
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            0.5,
+                            -0.5,
+                            1.5,
+                            -1.5,
+                            2.5,
+                            -2.5,
+                            0.49999999999999994,
+                            -0.49999999999999994,
+                            4503599627370495.5 / 4096,
+                            1e12 + 0.5,
+                            -(1e12 + 0.5),
+                            std::nextafter(0.5, 0.0),
+                            std::nextafter(-0.5, 0.0),
+                            static_cast<double>(wire::kMaxLevel) - 0.5,
+                            -static_cast<double>(wire::kMaxLevel) + 0.5};
+  std::mt19937 rng(9);
+  for (int n = 0; n < 100000; ++n)
+    xs.push_back(std::uniform_real_distribution<double>(-1e6, 1e6)(rng) / (1 << (rng() % 20)));
+  for (double x : xs) {
+    std::int64_t expected = 0;
+    ASSERT_TRUE(spec_round(x, expected)) << x;
+    std::int64_t got = 0;
+    ASSERT_TRUE(round_level(x, got)) << x;
+    ASSERT_EQ(got, expected) << std::hexfloat << x;
+    ASSERT_EQ(round_known_in_range(x), expected) << std::hexfloat << x;
+  }
+  std::int64_t out = 0;
+  EXPECT_FALSE(round_level(static_cast<double>(wire::kMaxLevel), out));
+  EXPECT_FALSE(round_level(-static_cast<double>(wire::kMaxLevel), out));
+  EXPECT_FALSE(round_level(std::nan(""), out));
+}
+
+}  // namespace
+}  // namespace fapx::codec
