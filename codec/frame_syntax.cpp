@@ -535,7 +535,7 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
       state.rep_have_change[k] = 1;
     }
     const bool use =
-        (state.rep_have_change[k] != 0) & (state.rep_err_velocity[k] < state.rep_err_hold[k]);
+        state.rep_have_change[k] != 0 && state.rep_err_velocity[k] < state.rep_err_hold[k];
     state.rep_next_velocity[k] = use ? state.rep_last_change[k] : 0;
     state.prev_pattern[k] = rs.pattern;
     state.prev_rep[k] = rs.rep;
