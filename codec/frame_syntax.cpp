@@ -534,9 +534,10 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
       state.rep_last_change[k] = change;
       state.rep_have_change[k] = 1;
     }
-    const bool use =
-        state.rep_have_change[k] != 0 && state.rep_err_velocity[k] < state.rep_err_hold[k];
-    state.rep_next_velocity[k] = use ? state.rep_last_change[k] : 0;
+    // A mask, not a ternary (which the compiler makes a branch on the error sums).
+    const auto use = static_cast<std::int64_t>(state.rep_have_change[k] != 0) &
+                     static_cast<std::int64_t>(state.rep_err_velocity[k] < state.rep_err_hold[k]);
+    state.rep_next_velocity[k] = state.rep_last_change[k] & -use;
     state.prev_pattern[k] = rs.pattern;
     state.prev_rep[k] = rs.rep;
     state.prev_mode[k] = rs.mode;
