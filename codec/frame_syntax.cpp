@@ -89,6 +89,8 @@ IntModel trained_prior(int family) {
   model.escape_class = symbol_model_from(escape, 0.0, kIntPriorCount);
   model.negative.p0 = weight[2 * kSymbolCount];
   model.negative.count = kIntPriorCount;
+  model.nonzero.p0 = weight[2 * kSymbolCount + 1];
+  model.nonzero.count = kIntPriorCount;
   return model;
 }
 

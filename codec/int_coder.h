@@ -17,27 +17,29 @@
 namespace fapx::codec {
 
 struct IntModel {
-  SymbolModel token;
+  BitModel nonzero;
+  SymbolModel token;  // the magnitude, given it is not 0
   BitModel negative;
-  SymbolModel escape_class;  // bit_width(|v| - 191) - 1, 15 meaning 15 or more
+  SymbolModel escape_class;  // bit_width(|v| - 255) - 1, 15 meaning 15 or more
 };
 
 inline constexpr int kEscapeToken = kSymbolCount - 1;
-inline constexpr std::uint64_t kEscapeBase = 191;  // escaped: |v| - 191 >= 1
+inline constexpr std::uint64_t kEscapeBase = 255;  // escaped: |v| - 255 >= 1
 inline constexpr int kEscapeClassExtraBits = 5;    // class - 15 after class token 15
 
 struct TokenShape {
   std::uint32_t base;  // least magnitude of the token
   int raw;             // raw bits after it (magnitude - base)
 };
+// Token 0: 1; then two per Exp-Golomb class k >= 1 (top mantissa bit 0, 1): 2, 3, 4..5,
+// 6..7, 8..11, ..., 192..255; token 15 escapes.
 inline constexpr std::array<TokenShape, kSymbolCount> kTokenShape = [] {
   std::array<TokenShape, kSymbolCount> t{};
-  t[0] = {0, 0};
-  t[1] = {1, 0};
-  for (int token = 2; token < kEscapeToken; ++token) {
-    const int k = token / 2;  // magnitude class: 2^k <= m < 2^(k + 1), top bit token & 1
-    t[static_cast<std::size_t>(token)] = {static_cast<std::uint32_t>((2 + (token & 1)) << (k - 1)),
-                                          k - 1};
+  t[0] = {1, 0};
+  for (int token = 1; token < kEscapeToken; ++token) {
+    const int k = (token + 1) / 2;
+    const int top = (token + 1) & 1;
+    t[static_cast<std::size_t>(token)] = {static_cast<std::uint32_t>((2 + top) << (k - 1)), k - 1};
   }
   t[kEscapeToken] = {static_cast<std::uint32_t>(kEscapeBase), 0};
   return t;
@@ -47,20 +49,23 @@ inline std::uint64_t magnitude_of_value(std::int64_t value) {
   return value < 0 ? 0 - static_cast<std::uint64_t>(value) : static_cast<std::uint64_t>(value);
 }
 
+// The token of a nonzero value.
 inline int token_of(std::int64_t value) {
   const std::uint64_t magnitude = magnitude_of_value(value);
-  if (magnitude < 2) return static_cast<int>(magnitude);
+  if (magnitude < 2) return 0;
   if (magnitude > kEscapeBase) return kEscapeToken;
   const int k = static_cast<int>(std::bit_width(magnitude)) - 1;
-  return 2 * k + static_cast<int>((magnitude >> (k - 1)) & 1);
+  return 2 * k - 1 + static_cast<int>((magnitude >> (k - 1)) & 1);
 }
 
 // Precondition: |value| < 2^(kMaxIntClass + 1).
 inline void encode_int(RangeEncoder& rc, IntModel& model, std::int64_t value) {
+  rc.encode(model.nonzero, value != 0);
+  if (value == 0) return;
   const int token = token_of(value);
   const std::uint64_t magnitude = magnitude_of_value(value);
   rc.encode_symbol(model.token, token);
-  rc.encode_if(model.negative, token != 0, value < 0);
+  rc.encode(model.negative, value < 0);
   const TokenShape& shape = kTokenShape[static_cast<std::size_t>(token)];
   if (token != kEscapeToken) {
     rc.encode_raw(static_cast<std::uint32_t>(magnitude - shape.base), shape.raw);
@@ -78,7 +83,7 @@ inline void encode_int(RangeEncoder& rc, IntModel& model, std::int64_t value) {
   }
 }
 
-// Rare (|v| >= 192), so kept out of decode_int's callers. Returns the magnitude.
+// Rare (|v| >= 256), so kept out of decode_int's callers. Returns the magnitude.
 [[gnu::noinline]] inline std::uint64_t decode_escape(RangeDecoder& rc, IntModel& model) {
   int k = rc.decode_symbol(model.escape_class);
   if (k == 15) k += static_cast<int>(rc.decode_raw(kEscapeClassExtraBits));
@@ -94,8 +99,9 @@ inline void encode_int(RangeEncoder& rc, IntModel& model, std::int64_t value) {
 }
 
 inline std::int64_t decode_int(RangeDecoder& rc, IntModel& model) {
+  if (!rc.decode(model.nonzero)) return 0;
   const int token = rc.decode_symbol(model.token);
-  const auto negative = static_cast<std::uint64_t>(rc.decode_if(model.negative, token != 0));
+  const auto negative = static_cast<std::uint64_t>(rc.decode(model.negative));
   const TokenShape& shape = kTokenShape[static_cast<std::size_t>(token)];
   std::uint64_t magnitude = shape.base + rc.decode_raw(shape.raw);
   if (token == kEscapeToken) [[unlikely]]
@@ -106,10 +112,10 @@ inline std::int64_t decode_int(RangeDecoder& rc, IntModel& model) {
 
 // What encode_int would cost now, in 1/256 bit (the models are not changed).
 inline std::uint32_t int_cost_q8(const IntModel& model, std::int64_t value) {
+  if (value == 0) return bit_cost_q8(model.nonzero, 0);
   const int token = token_of(value);
-  std::uint32_t cost = symbol_cost_q8(model.token, token);
-  if (token == 0) return cost;
-  cost += bit_cost_q8(model.negative, value < 0);
+  const std::uint32_t cost = bit_cost_q8(model.nonzero, 1) + symbol_cost_q8(model.token, token) +
+                             bit_cost_q8(model.negative, value < 0);
   if (token != kEscapeToken)
     return cost + static_cast<std::uint32_t>(kTokenShape[static_cast<std::size_t>(token)].raw) *
                       kBypassCostQ8;
@@ -134,8 +140,7 @@ template <class Mass>
 IntModel int_model_from(const Mass& mass, double floor_share, std::uint16_t count) {
   std::array<double, kSymbolCount> token{};
   const std::int64_t far = std::int64_t{1} << (wire::kMaxIntClass + 1);
-  token[0] = mass(0, 0);
-  for (int t = 1; t < kEscapeToken; ++t) {
+  for (int t = 0; t < kEscapeToken; ++t) {
     const TokenShape& s = kTokenShape[static_cast<std::size_t>(t)];
     const auto lo = static_cast<std::int64_t>(s.base);
     const std::int64_t hi = lo + (std::int64_t{1} << s.raw) - 1;
@@ -150,9 +155,12 @@ IntModel int_model_from(const Mass& mass, double floor_share, std::uint16_t coun
     escape[static_cast<std::size_t>(k)] = mass(lo, hi) + mass(-hi, -lo);
   }
   IntModel model;
+  const double positive = mass(1, far);
+  const double negative = mass(-far, -1);
+  model.nonzero = bit_model_from(mass(0, 0), positive + negative, floor_share, count);
   model.token = symbol_model_from(token, floor_share, count);
   model.escape_class = symbol_model_from(escape, floor_share, count);
-  model.negative = bit_model_from(mass(1, far), mass(-far, -1), floor_share, count);
+  model.negative = bit_model_from(positive, negative, floor_share, count);
   return model;
 }
 

@@ -58,12 +58,13 @@ void RangeEncoder::finish() {
 }
 
 std::uint32_t int_cost_floor_q8(const IntModel& model) {
-  const std::uint32_t sign =
+  const std::uint32_t head =
+      bit_cost_q8(model.nonzero, 1) +
       std::min(bit_cost_q8(model.negative, 0), bit_cost_q8(model.negative, 1));
-  std::uint32_t best = symbol_cost_q8(model.token, 0);
-  for (int token = 1; token < kEscapeToken; ++token)
+  std::uint32_t best = UINT32_MAX;
+  for (int token = 0; token < kEscapeToken; ++token)
     best = std::min(
-        best, symbol_cost_q8(model.token, token) + sign +
+        best, symbol_cost_q8(model.token, token) +
                   static_cast<std::uint32_t>(kTokenShape[static_cast<std::size_t>(token)].raw) *
                       kBypassCostQ8);
   std::uint32_t escape = UINT32_MAX;
@@ -72,7 +73,8 @@ std::uint32_t int_cost_floor_q8(const IntModel& model) {
         std::min(escape, symbol_cost_q8(model.escape_class, k) +
                              static_cast<std::uint32_t>(k + (k == 15 ? kEscapeClassExtraBits : 0)) *
                                  kBypassCostQ8);
-  return std::min(best, symbol_cost_q8(model.token, kEscapeToken) + sign + escape);
+  best = std::min(best, symbol_cost_q8(model.token, kEscapeToken) + escape);
+  return std::min(bit_cost_q8(model.nonzero, 0), head + best);
 }
 
 BitModel bit_model_from(double zero, double one, double floor_share, std::uint16_t count) {
