@@ -49,26 +49,56 @@ double overlap(std::int64_t a, std::int64_t b, std::int64_t lo, std::int64_t hi)
   return to >= from ? static_cast<double>(to - from + 1) : 0.0;
 }
 
-// The evidence a range prior stands for (spec 6.1): its tokens share 1/8 of the mass.
+// A model whose first use is priced by probabilities (the weight of 0 and of 1), with a
+// pseudo-count of kRangePriorEvidence: certain-looking priors stay correctable.
 inline constexpr double kRangePriorEvidence = 8.0;
+BitModel model_from_weights(double zero, double one) {
+  BitModel model;
+  const double total = zero + one;
+  const double p =
+      total > 0 ? (zero * kRangePriorEvidence + 0.5) / (total * kRangePriorEvidence + 1.0) : 0.5;
+  model.p0 =
+      static_cast<std::uint16_t>(std::lround(std::clamp(p * kProbOne, 64.0, kProbOne - 64.0)));
+  model.count = 4;
+  return model;
+}
 
 // Priors of an intra rep_level for a pattern whose training reps spanned [lo, hi] levels:
 // half the mass on 0 (neutral frames), the rest uniform over the range (measured: a quarter
 // or a tenth on 0 cost more bits on the real tracks). The sign and the magnitude class of
-// most patterns are then nearly known (spec 6.1). Every token keeps a share of
-// 1 / kRangePriorEvidence of the mass: certain-looking priors stay correctable.
+// most patterns are then nearly known (spec 6.1).
 IntModel int_model_for_range(std::int64_t lo, std::int64_t hi) {
-  const double uniform = 0.5 / static_cast<double>(hi - lo + 1);
-  auto mass = [&](std::int64_t a, std::int64_t b) {
-    return uniform * overlap(a, b, lo, hi) + (a <= 0 && b >= 0 ? 0.5 : 0.0);
+  const double n = static_cast<double>(hi - lo + 1);
+  const double uniform = 0.5 / n;
+  const double zero = 0.5 + (lo <= 0 && hi >= 0 ? uniform : 0.0);
+  const double negative = uniform * overlap(lo, hi, INT64_MIN / 2, -1);
+  const double positive = uniform * overlap(lo, hi, 1, INT64_MAX / 2);
+  // Mass of the magnitudes in [a, b], both signs.
+  auto magnitude = [&](std::int64_t a, std::int64_t b) {
+    return uniform * (overlap(a, b, std::max<std::int64_t>(lo, 1), hi) +
+                      overlap(a, b, std::max<std::int64_t>(-hi, 1), -lo));
   };
-  return int_model_from(mass, 1.0 / kRangePriorEvidence, 4);
+  IntModel model;
+  model.nonzero = model_from_weights(zero, negative + positive);
+  model.negative = model_from_weights(positive, negative);
+  for (int k = 0; k < kClassContexts; ++k) {
+    const std::int64_t first = std::int64_t{1} << k;
+    const double here = magnitude(first, 2 * first - 1);
+    const double above = magnitude(2 * first, std::int64_t{1} << (wire::kMaxIntClass + 1));
+    model.more[static_cast<std::size_t>(k)] = model_from_weights(here, above);
+    if (k > 0) {
+      const std::int64_t half = first + first / 2;
+      model.mantissa_top[static_cast<std::size_t>(k)] =
+          model_from_weights(magnitude(first, half - 1), magnitude(half, 2 * first - 1));
+    }
+  }
+  return model;
 }
 
-// The integer models of residuals, plain FAPs and rep deltas start from kIntPriorWeight
-// (trained, codec/model_priors.h), as young models (count kIntPriorCount): they settle on
-// the track's own statistics fast.
-inline constexpr std::uint16_t kIntPriorCount = 2;  // measured: 1, 2, 4, 6 within 0.6 b/f
+// The integer models of residuals, plain FAPs and rep deltas start from kIntPriorP0 (trained,
+// codec/model_priors.h), as young models (count kIntPriorCount): they settle on the
+// track's own statistics fast (measured: counts 1 and 2 beat 3, 4, 6 on the real tracks).
+inline constexpr std::uint8_t kIntPriorCount = 1;
 // The binary models of kBitPriorP0 (residual modes, mask and frame-number flags): count 3
 // (measured: 1, 3, 6 within 0.1 bits/frame of each other).
 inline constexpr std::uint8_t kBitPriorCount = 3;
@@ -77,21 +107,18 @@ void set_bit_prior(BitModel& model, int family) {
   model.count = kBitPriorCount;
 }
 IntModel trained_prior(int family) {
-  const auto& weight = kIntPriorWeight[static_cast<std::size_t>(family)];
-  std::array<double, 15> token{};
-  std::array<double, kSymbolCount> escape{};
-  for (std::size_t s = 0; s < kSymbolCount; ++s) {
-    if (s > 0) token[s - 1] = weight[s];
-    escape[s] = weight[kSymbolCount + s];
-  }
   IntModel model;
-  const double p_zero = weight[2 * kSymbolCount + 1] / 65536.0;
-  model.token = zero_split_from(p_zero, token, 0.0, kIntPriorCount);
-  // The zero model exactly as trained, weights of the rest normalised to 1 - P(0).
-  model.token.zero.p0 = weight[2 * kSymbolCount + 1];
-  model.escape_class = symbol_model_from(escape, 0.0, kIntPriorCount);
-  model.negative.p0 = weight[2 * kSymbolCount];
-  model.negative.count = kIntPriorCount;
+  const auto& p0 = kIntPriorP0[static_cast<std::size_t>(family)];
+  auto set = [&](BitModel& m, std::size_t node) {
+    m.p0 = p0[node];
+    m.count = kIntPriorCount;
+  };
+  set(model.nonzero, 0);
+  set(model.negative, 1);
+  for (std::size_t k = 0; k < kClassContexts; ++k) {
+    set(model.more[k], 2 + k);
+    set(model.mantissa_top[k], 18 + k);
+  }
   return model;
 }
 

@@ -33,6 +33,30 @@ inline double rough_log2(double x) {
 
 }  // namespace
 
+std::uint32_t int_cost_floor_q8(const IntModel& model) {
+  // int(v) (spec/entropy-coding.md): nonzero flag; then sign, magnitude class k in unary,
+  // its top mantissa bit and k - 1 bypass bits. Classes are tried upwards while the unary
+  // prefix alone is still below the cheapest: every larger class costs at least that.
+  std::uint32_t best = bit_cost_q8(model.nonzero, 0);
+  const std::uint32_t head =
+      bit_cost_q8(model.nonzero, 1) +
+      std::min(bit_cost_q8(model.negative, 0), bit_cost_q8(model.negative, 1));
+  std::uint32_t prefix = head;
+  for (int k = 0; k <= wire::kMaxIntClass && prefix < best; ++k) {
+    const auto ctx = static_cast<std::size_t>(class_context(k));
+    std::uint32_t cost = prefix;
+    if (k < wire::kMaxIntClass) cost += bit_cost_q8(model.more[ctx], 0);
+    if (k > 0) {
+      cost += std::min(bit_cost_q8(model.mantissa_top[ctx], 0),
+                       bit_cost_q8(model.mantissa_top[ctx], 1)) +
+              static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
+    }
+    best = std::min(best, cost);
+    prefix += bit_cost_q8(model.more[ctx], 1);
+  }
+  return best;
+}
+
 std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
                                      const IntModel& model) {
   Floor& f = floors_[slot][mode][ctx];

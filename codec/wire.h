@@ -1,5 +1,5 @@
 // Wire constants of the .fapx bitstream (spec/bitstream.md). Every value here is FROZEN for
-// bitstream version 3: changing one breaks every stream written before. Add, never edit.
+// bitstream version 2: changing one breaks every stream written before. Add, never edit.
 #pragma once
 
 #include <array>
@@ -10,7 +10,7 @@ namespace fapx::wire {
 // Version rule (spec/bitstream.md, "Versions"): a decoder reads every stream whose
 // version_major equals its own and whose version_minor is <= its own; a newer minor only
 // appends header fields, which header_length lets an older decoder skip.
-inline constexpr std::uint8_t kVersionMajor = 3;
+inline constexpr std::uint8_t kVersionMajor = 2;
 inline constexpr std::uint8_t kVersionMinor = 0;
 
 // stream_header(): magic "FAPX".
@@ -42,16 +42,8 @@ inline constexpr int kMaxIntClass = 46;               // |coded integer| < 2^47
 inline constexpr std::int64_t kMaxLevel = 1LL << 40;  // |reconstructed level| limit
 inline constexpr std::int64_t kMaxInputLevel = 1LL << 30;
 
-// Entropy coder (rANS, spec/entropy-coding.md) constants: binary probabilities in
-// 1/2^kProbBits, 16-ary CDFs in 1/2^kSymbolProbBits, the state kept in [kAnsLow, 2^32) by
-// 16-bit words; the encoder starts from kAnsStart, so a decoder ends there. kAnsStates
-// states take the symbols in turn.
+// Entropy coder (range coder) constants.
 inline constexpr int kProbBits = 16;
-inline constexpr int kSymbolProbBits = 15;
-inline constexpr std::uint32_t kAnsLow = 1u << 16;
-inline constexpr std::uint32_t kAnsStart = 1;
-inline constexpr int kAnsStates = 1;
-// int(v): magnitudes from kIntEscapeBase up leave the 16-ary token (spec 4).
-inline constexpr std::uint64_t kIntEscapeBase = 192;
+inline constexpr std::uint32_t kTopValue = 1u << 24;
 
 }  // namespace fapx::wire
