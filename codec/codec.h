@@ -16,17 +16,22 @@
 
 namespace fapx {
 
-inline constexpr double kDefaultPatternsOnlyLambda = 1.0 / 1024;
+// Measured on the 7 Xface tracks (codec_rates, spec/bitstream.md "Encoder decisions").
+inline constexpr double kDefaultPatternsOnlyLambda = 1.0 / 40;
+inline constexpr int kDefaultPacketSearchBeam = 8;
 
 struct EncodeOptions {
   int quant = 1;                    // 0 (lossless for integers) .. 31: bound QP[fap] x quant / 2
   std::optional<double> max_error;  // one bound in FAPU for all FAPs, overrides quant
   bool patterns_only = false;       // drop the residual layer
   int intra_period = 0;             // frames between intra packets; 0 = one second
-  // Patterns-only: what one squared FAPU of error is worth, in bits (the encoder minimises
-  // bits + lambda x squared error). The default, 1/1024, prices an error of 32 FAPU on one
-  // FAP (the pattern model's own scale) like one bit; smaller gives fewer bits, more error.
+  // Patterns-only: what one FAPU of absolute error is worth, in bits (the encoder minimises
+  // bits + lambda x the sum of |error| over the FAPs of the regions); smaller gives fewer
+  // bits, more error.
   double patterns_only_lambda = kDefaultPatternsOnlyLambda;
+  // Patterns-only: paths kept per region by the search over each packet's frames (0: frame
+  // by frame, as in bounded streams).
+  int packet_search_beam = kDefaultPacketSearchBeam;
   bool embed_codebook = false;
 };
 

@@ -42,6 +42,10 @@ struct StreamEncoder::Impl {
   std::array<std::int64_t, kFapCount> motion{};
   std::unique_ptr<codec::RegionSearch> search;
   bool check_search = false;
+  // Patterns only: the frames of the open packet, coded when it is complete.
+  std::unique_ptr<codec::PacketSearch> packet_search;
+  std::vector<FapFrame> pending;
+  std::vector<long> pending_number;
 
   void start(const FapFrame& first) {
     header.fap_mask = first.mask;
@@ -50,6 +54,9 @@ struct StreamEncoder::Impl {
                                   header.patterns_only(), header.fap_mask, "codebook");
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
     search = std::make_unique<codec::RegionSearch>(params, options.patterns_only_lambda);
+    if (params.patterns_only && options.packet_search_beam > 0)
+      packet_search = std::make_unique<codec::PacketSearch>(params, options.patterns_only_lambda,
+                                                            options.packet_search_beam);
     tally.region.assign(params.regions.size() + 1, 0);
     stats.region_names.clear();
     for (const auto& region : params.regions) stats.region_names.push_back(region.name);
@@ -106,7 +113,10 @@ struct StreamEncoder::Impl {
                   std::to_string(e.syntax.mode) + " at " + std::to_string(e.cost_q8));
   }
 
-  void encode_frame(const FapFrame& frame, long frame_number) {
+  // Codes one frame with rc into tally. forced: the packet search's choices for frame t
+  // of the packet (patterns only), else each region is chosen here, frame by frame.
+  void encode_frame(const FapFrame& frame, long frame_number, codec::RangeEncoder& coder,
+                    codec::ElementTally& into, const codec::PacketSearch* forced, std::size_t t) {
     quantise(frame, frame_number);
     syntax.frame_number = frame_number;
     syntax.mask = frame.mask;
@@ -115,7 +125,13 @@ struct StreamEncoder::Impl {
     search->begin_frame();
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
-      if (syntax.region[k].active) choose_region(k, frame, frame_number);
+      if (!syntax.region[k].active) continue;
+      if (forced) {
+        syntax.region[k] = forced->decision(t, k);
+        for (int fap : params.regions[k].faps) syntax.coded[fap_index(fap)] = 0;
+      } else {
+        choose_region(k, frame, frame_number);
+      }
     }
     const bool intra = !state.have_prev;
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
@@ -125,8 +141,8 @@ struct StreamEncoder::Impl {
                             ? target[i] - state.prev_level[i] - codec::velocity(state, i)
                             : target[i];
     }
-    codec::EncodeSide side{*rc};
-    codec::code_frame(side, params, state, syntax, tally);
+    codec::EncodeSide side{coder};
+    codec::code_frame(side, params, state, syntax, into);
     if (!codec::reconstruct_levels(params, state, syntax, level, motion))
       throw Error("frame " + std::to_string(frame_number) + ": level out of range");
     if (!params.patterns_only) {
@@ -139,10 +155,16 @@ struct StreamEncoder::Impl {
       }
     }
     codec::advance_state(params, state, syntax, level, motion);
+  }
+
+  // Codes one frame into the open packet.
+  void code_into_packet(const FapFrame& frame, long frame_number, const codec::PacketSearch* forced,
+                        std::size_t t) {
+    encode_frame(frame, frame_number, *rc, tally, forced, t);
     frame_end_tell.push_back(rc->tell_q8());
     if (keep_info) {
       FrameInfo fi;
-      fi.intra = intra;
+      fi.intra = t == 0;
       fi.pattern_index.resize(params.regions.size(), -1);
       for (std::size_t k = 0; k < params.regions.size(); ++k)
         if (syntax.region[k].active) fi.pattern_index[k] = syntax.region[k].pattern;
@@ -150,11 +172,30 @@ struct StreamEncoder::Impl {
     }
   }
 
-  void open_packet() {
+  // Patterns only: the packet search chooses the regions of the whole packet, then the
+  // packet is coded with its choices.
+  void code_pending_packet(std::vector<std::uint8_t>& out) {
+    if (pending.empty()) return;
+    const std::uint64_t first = frames_pushed - pending.size();
+    packet_search->clear();
+    for (std::size_t t = 0; t < pending.size(); ++t) {
+      quantise(pending[t], pending_number[t]);
+      packet_search->add_frame(pending[t].mask, scaled, target);
+    }
+    packet_search->solve();
+    open_packet(first);
+    for (std::size_t t = 0; t < pending.size(); ++t)
+      code_into_packet(pending[t], pending_number[t], packet_search.get(), t);
+    pending.clear();
+    pending_number.clear();
+    close_packet(out);
+  }
+
+  void open_packet(std::uint64_t first_frame) {
     payload.clear();
     rc = std::make_unique<codec::RangeEncoder>(payload);
     state.reset(params);
-    packet_first_frame = frames_pushed;
+    packet_first_frame = first_frame;
     state.packet_first_frame = static_cast<std::int64_t>(packet_first_frame);
     frame_end_tell.clear();
     open_info.clear();
@@ -250,8 +291,15 @@ void StreamEncoder::push(const FapFrame& frame, long frame_number, std::vector<s
     auto bytes = s.header_bytes();
     out.insert(out.end(), bytes.begin(), bytes.end());
   }
-  if (!s.rc) s.open_packet();
-  s.encode_frame(frame, frame_number);
+  if (s.packet_search) {
+    s.pending.push_back(frame);
+    s.pending_number.push_back(frame_number);
+    ++s.frames_pushed;
+    if (s.pending.size() >= s.header.intra_period) s.code_pending_packet(out);
+    return;
+  }
+  if (!s.rc) s.open_packet(s.frames_pushed);
+  s.code_into_packet(frame, frame_number, nullptr, s.frame_end_tell.size());
   ++s.frames_pushed;
   if (s.frame_end_tell.size() >= s.header.intra_period) s.close_packet(out);
 }
@@ -263,6 +311,7 @@ void StreamEncoder::finish(std::vector<std::uint8_t>& out) {
     auto bytes = s.header_bytes();
     out.insert(out.end(), bytes.begin(), bytes.end());
   }
+  s.code_pending_packet(out);
   s.close_packet(out);
   for (std::size_t e = 0; e < kSyntaxElementCount; ++e)
     s.stats.element_bits[e] = static_cast<double>(s.tally.element[e]) / 256.0;

@@ -542,7 +542,7 @@ RegionDecision RegionSearch::choose_patterns_only() {
       double distortion = 0;
       for (std::size_t m = 0; m < count_; ++m) {
         const double e = y_[m] - static_cast<double>(round_in_range(cand.ratio[m] * rep_d));
-        distortion += e * e * step_[m] * step_[m];
+        distortion += std::fabs(e) * step_[m];
       }
       const std::uint64_t cost = base + static_cast<std::uint64_t>(distortion * lambda_q8_);
       if (cost >= best_cost) continue;
@@ -604,7 +604,7 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
         if (!ok) break;
         if (patterns_only) {
           const double e = y_[m] - static_cast<double>(prediction);
-          distortion += e * e * step_[m] * step_[m];
+          distortion += std::fabs(e) * step_[m];
           continue;
         }
         spatial[m] = target_[m] - prediction;
@@ -663,6 +663,274 @@ RegionDecision RegionSearch::choose_exhaustive(const CodingState& state, std::si
   if (best_cost == kPruned) return fallback(coded);
   for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];
   return RegionDecision{best_syntax, best_cost};
+}
+
+}  // namespace fapx::codec
+
+namespace fapx::codec {
+
+namespace {
+
+// The decayed error sum of the rep_level velocity (spec/bitstream.md, "Velocity"), as
+// advance_state() keeps it: the packet search follows the prediction along every path.
+inline void track_rep_error(std::uint64_t& sum, std::int64_t error) {
+  const std::uint64_t magnitude =
+      error < 0 ? 0 - static_cast<std::uint64_t>(error) : static_cast<std::uint64_t>(error);
+  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20);
+}
+
+// Distortions of the (pattern, rep) pairs of one frame and region, priced once each.
+class DistortionCache {
+ public:
+  void clear() { used_.fill(false); }
+  bool find(int pattern, std::int64_t rep, double& value) const {
+    for (std::size_t s = slot_of(pattern, rep), n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
+      if (!used_[s]) return false;
+      if (pattern_[s] == pattern && rep_[s] == rep) {
+        value = value_[s];
+        return true;
+      }
+    }
+    return false;
+  }
+  void store(int pattern, std::int64_t rep, double value) {
+    for (std::size_t s = slot_of(pattern, rep), n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
+      if (used_[s]) continue;
+      used_[s] = true;
+      pattern_[s] = pattern;
+      rep_[s] = rep;
+      value_[s] = value;
+      return;
+    }
+  }
+
+ private:
+  static constexpr std::size_t kSlots = 256;
+  static std::size_t slot_of(int pattern, std::int64_t rep) {
+    const auto h = static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull +
+                   static_cast<std::uint64_t>(pattern);
+    return static_cast<std::size_t>(h >> 56);
+  }
+  std::array<bool, kSlots> used_{};
+  std::array<int, kSlots> pattern_{};
+  std::array<std::int64_t, kSlots> rep_{};
+  std::array<double, kSlots> value_{};
+};
+
+}  // namespace
+
+PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lambda,
+                           std::size_t beam)
+    : params_(&params),
+      lambda_q8_(patterns_only_lambda * 256.0),
+      beam_(std::max<std::size_t>(beam, 1)) {
+  // The prices never change (the models as every packet starts them): tabled once.
+  pattern_cost_.resize(params.regions.size());
+  delta_cost_.resize(params.regions.size());
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    const RegionTable& region = params.regions[k];
+    const RegionModels& models = params.initial.region[k];
+    const std::size_t n = region.patterns.size();
+    if (n == 0) continue;
+    pattern_cost_[k].resize((n + 1) * n);
+    for (std::size_t prev = 0; prev <= n; ++prev)
+      for (std::size_t p = 0; p < n; ++p)
+        pattern_cost_[k][prev * n + p] =
+            pattern_index_cost_q8(models, region, static_cast<int>(prev), static_cast<int>(p));
+    for (std::int64_t v = -kDeltaTable; v <= kDeltaTable; ++v)
+      delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
+  }
+}
+
+void PacketSearch::add_frame(const std::bitset<kFapCount>& mask,
+                             const std::array<double, kFapCount>& scaled,
+                             const std::array<std::int64_t, kFapCount>& target) {
+  if (frame_.size() <= frames_) frame_.emplace_back();
+  FrameRecord& f = frame_[frames_++];
+  f.mask = mask;
+  f.scaled = scaled;
+  f.target = target;
+  f.choice.assign(params_->regions.size(), RegionSyntax{});
+}
+
+void PacketSearch::solve() {
+  for (std::size_t k = 0; k < params_->regions.size(); ++k) solve_region(k);
+}
+
+void PacketSearch::solve_region(std::size_t k) {
+  const RegionTable& region = params_->regions[k];
+  const std::size_t patterns = region.patterns.size();
+  if (patterns == 0) return;
+  const RegionModels& models = params_->initial.region[k];
+  std::vector<std::size_t> active_frames;
+  if (paths_.size() < frames_) paths_.resize(frames_);
+  const std::vector<Path> start(1);
+  DistortionCache cache;
+  std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
+  std::array<std::size_t, kFapCount> fap_j{};
+  std::array<double, kFapCount> y{}, step{};
+  const double limit = static_cast<double>(wire::kMaxLevel);
+  for (std::size_t t = 0; t < frames_; ++t) {
+    const FrameRecord& f = frame_[t];
+    if (!region_active(region, f.mask)) continue;
+    const std::size_t layer = active_frames.size();
+    const std::vector<Path>& from = layer == 0 ? start : paths_[layer - 1];
+    const bool intra = t == 0;
+
+    std::size_t count = 0;
+    double sum_y2 = 0;
+    for (std::size_t j = 0; j < region.faps.size(); ++j) {
+      const std::size_t i = fap_index(region.faps[j]);
+      if (!f.mask.test(i)) continue;
+      fap_j[count] = j;
+      y[count] = f.scaled[i];
+      step[count] = params_->step[i];
+      sum_y2 += y[count] * y[count];
+      ++count;
+    }
+    // Projections on every pattern; the three of least error are tried on every path.
+    std::array<int, 3> top{-1, -1, -1};
+    for (std::size_t p = 0; p < patterns; ++p) {
+      const std::vector<double>& ratio = region.patterns[p].ratio;
+      double a = 0, b = 0, m = 0;
+      for (std::size_t c = 0; c < count; ++c) {
+        const double r = ratio[fap_j[c]];
+        a += r * y[c];
+        b += r * r;
+        m = std::max(m, std::fabs(r));
+      }
+      num[p] = a;
+      den[p] = b;
+      max_ratio[p] = m;
+      error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
+      int candidate = static_cast<int>(p);
+      for (int& slot : top) {
+        if (slot < 0 ||
+            error[static_cast<std::size_t>(candidate)] < error[static_cast<std::size_t>(slot)])
+          std::swap(slot, candidate);
+        if (candidate < 0) break;
+      }
+    }
+    cache.clear();
+    auto distortion = [&](int p, std::int64_t rep, double& value) {
+      if (cache.find(p, rep, value)) return true;
+      const std::vector<double>& ratio = region.patterns[static_cast<std::size_t>(p)].ratio;
+      const double rep_d = static_cast<double>(rep);
+      const bool safe = max_ratio[static_cast<std::size_t>(p)] * std::fabs(rep_d) < limit;
+      double d = 0;
+      for (std::size_t c = 0; c < count; ++c) {
+        std::int64_t level = 0;
+        if (safe) {
+          level = round_in_range(ratio[fap_j[c]] * rep_d);
+        } else if (!round_level(ratio[fap_j[c]] * rep_d, level)) {
+          return false;
+        }
+        d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
+      }
+      value = d * lambda_q8_;
+      cache.store(p, rep, value);
+      return true;
+    };
+
+    // The cheapest paths, one per (pattern, rep, velocity) state, in order of price (the
+    // first found among equals first).
+    std::vector<Path>& kept = paths_[layer];
+    kept.clear();
+    auto offer = [&](const Path& next) {
+      if (kept.size() == beam_ && !(next.cost < kept.back().cost)) return;
+      for (std::size_t q = 0; q < kept.size(); ++q) {
+        const Path& other = kept[q];
+        if (other.pattern != next.pattern || other.rep != next.rep ||
+            other.have_change != next.have_change || other.last_change != next.last_change)
+          continue;
+        if (!(next.cost < other.cost)) return;
+        kept.erase(kept.begin() + static_cast<long>(q));
+        break;
+      }
+      auto at = std::upper_bound(kept.begin(), kept.end(), next.cost,
+                                 [](double cost, const Path& q) { return cost < q.cost; });
+      kept.insert(at, next);
+      if (kept.size() > beam_) kept.pop_back();
+    };
+    for (std::size_t h = 0; h < from.size(); ++h) {
+      const Path& path = from[h];
+      const bool velocity_on = path.have_change && path.err_velocity < path.err_hold;
+      const std::int64_t predicted = path.rep + (velocity_on ? path.last_change : 0);
+      // The path's own pattern too: switching costs bits.
+      std::array<int, 4> tried{top[0], top[1], top[2], -1};
+      if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
+        tried[3] = path.pattern;
+      for (int p : tried) {
+        if (p < 0) continue;
+        const auto pu = static_cast<std::size_t>(p);
+        const std::uint32_t pattern_cost =
+            pattern_cost_[k][static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
+        const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
+        std::array<std::int64_t, 8> reps{};
+        std::size_t rep_count = 0;
+        reps[rep_count++] = rep_candidate(projected);
+        if (!intra) {
+          reps[rep_count++] = predicted;
+          reps[rep_count++] = path.rep;
+        }
+        const std::size_t rep_i = fap_index(region.patterns[pu].rep_fap);
+        if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
+        if (!intra) {
+          const double gap = projected - static_cast<double>(predicted);
+          for (double share : {0.25, 0.5, 0.75})
+            reps[rep_count++] = rep_candidate(static_cast<double>(predicted) + share * gap);
+        }
+        for (std::size_t r = 0; r < rep_count; ++r) {
+          const std::int64_t rep = reps[r];
+          if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
+              reps.begin() + static_cast<long>(r))
+            continue;
+          const std::int64_t delta = rep - predicted;
+          const std::uint32_t rep_cost =
+              intra ? int_cost_q8(models.rep_intra[pu], rep)
+              : delta >= -kDeltaTable && delta <= kDeltaTable
+                  ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
+                  : int_cost_q8(models.rep_delta, delta);
+          const double bits = path.cost + pattern_cost + rep_cost;
+          if (kept.size() == beam_ && !(bits < kept.back().cost)) continue;
+          double d = 0;
+          if (!distortion(p, rep, d)) continue;
+          Path next = path;
+          next.cost = bits + d;
+          next.pattern = p;
+          next.rep = rep;
+          next.parent = static_cast<std::uint32_t>(h);
+          if (!intra && path.pattern >= 0) {
+            const std::int64_t change = rep - path.rep;
+            track_rep_error(next.err_hold, change);
+            if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
+            next.last_change = change;
+            next.have_change = true;
+          }
+          offer(next);
+        }
+      }
+    }
+    if (kept.empty()) {
+      // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
+      for (std::size_t h = 0; h < from.size(); ++h) {
+        Path next = from[h];
+        next.pattern = 0;
+        next.rep = 0;
+        next.parent = static_cast<std::uint32_t>(h);
+        offer(next);
+      }
+    }
+    active_frames.push_back(t);
+  }
+  // Back along the cheapest path.
+  std::uint32_t index = 0;
+  for (std::size_t layer = active_frames.size(); layer-- > 0;) {
+    const Path& path = paths_[layer][index];
+    frame_[active_frames[layer]].choice[k] =
+        RegionSyntax{true, path.pattern, path.rep, wire::kResidualNone};
+    index = path.parent;
+  }
 }
 
 }  // namespace fapx::codec
