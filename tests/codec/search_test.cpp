@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
 
@@ -71,7 +72,11 @@ std::vector<EncodeOptions> option_sets() {
   sets.push_back(bounded);
   EncodeOptions compact;
   compact.patterns_only = true;
+  compact.packet_search_beam = 0;  // frame by frame: the search the check applies to
   sets.push_back(compact);
+  EncodeOptions whole_packets;  // the default patterns-only search (over each packet)
+  whole_packets.patterns_only = true;
+  sets.push_back(whole_packets);
   EncodeOptions short_packets;
   short_packets.quant = 2;
   short_packets.intra_period = 3;
@@ -169,6 +174,67 @@ TEST(RegionSearch, AgreesWithExhaustivePricingNearTheLevelLimit) {
   const DecodedStream decoded = decode_stream(bytes, "steep");
   EXPECT_TRUE(decoded.warnings.empty());
   EXPECT_TRUE(testing::within_bound(track, decoded.track, options));
+}
+
+// The packet search minimises bits + lambda x |error| over a whole packet, with prices
+// that ignore the models' adaptation: on generated tracks and on the real 25 fps ones
+// its total (stream bits plus lambda x the summed |error| of the region FAPs) must come
+// out below the frame-by-frame search's, and every FAP must still be carried.
+double patterns_only_total(const Track& track, const Codebook& codebook, int beam,
+                           std::size_t& bytes) {
+  EncodeOptions options;
+  options.patterns_only = true;
+  options.packet_search_beam = beam;
+  const auto stream = encode_track(track, codebook, options);
+  bytes = stream.size();
+  const DecodedStream decoded = decode_stream(stream, "packet search", &codebook);
+  EXPECT_EQ(decoded.track.frames.size(), track.frames.size());
+  double error = 0;
+  for (std::size_t f = 0; f < track.frames.size() && f < decoded.track.frames.size(); ++f) {
+    EXPECT_EQ(decoded.track.frames[f].mask, track.frames[f].mask) << "frame " << f;
+    for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
+      if (track.frames[f].has(fap) && codebook.region_of_fap(fap))
+        error += std::fabs(track.frames[f].get(fap) - decoded.track.frames[f].get(fap));
+  }
+  return 8.0 * static_cast<double>(bytes) + options.patterns_only_lambda * error;
+}
+
+TEST(PacketSearch, CostsLessThanFrameByFrameOnGeneratedTracks) {
+  const Codebook codebook = testing::hand_codebook();
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    testing::SynthOptions so;
+    so.seed = seed;
+    so.noise = 6;
+    const Track track = testing::synth_track(so);
+    std::size_t bytes_packet = 0, bytes_frame = 0;
+    const double packet =
+        patterns_only_total(track, codebook, kDefaultPacketSearchBeam, bytes_packet);
+    const double frame = patterns_only_total(track, codebook, 0, bytes_frame);
+    EXPECT_LT(packet, frame) << "seed " << seed;
+    // One path is the frame-by-frame search with its own candidates: it codes too.
+    std::size_t bytes_one = 0;
+    EXPECT_GT(patterns_only_total(track, codebook, 1, bytes_one), 0.0);
+  }
+}
+
+TEST(PacketSearch, CostsLessThanFrameByFrameOnTheRealTracks) {
+  FAPX_REQUIRE_SHARED_DATA(data);
+  double packet = 0, frame = 0;
+  std::size_t tracks = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(data / "fap" / "xface")) {
+    if (entry.path().extension() != ".fap") continue;
+    const Track track = read_fap_file(entry.path()).track;
+    std::size_t bytes_packet = 0, bytes_frame = 0;
+    const double one_packet =
+        patterns_only_total(track, default_codebook(), kDefaultPacketSearchBeam, bytes_packet);
+    const double one_frame = patterns_only_total(track, default_codebook(), 0, bytes_frame);
+    EXPECT_LT(one_packet, one_frame) << entry.path();
+    packet += one_packet;
+    frame += one_frame;
+    ++tracks;
+  }
+  ASSERT_GT(tracks, 0u);
+  EXPECT_LT(packet, frame);
 }
 
 }  // namespace
