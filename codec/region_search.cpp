@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace fapx::codec {
@@ -14,6 +15,13 @@ constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
 std::int64_t rep_candidate(double value) {
   const double limit = static_cast<double>(wire::kMaxInputLevel);
   return std::llround(std::clamp(value, -limit, limit));
+}
+
+// rep_candidate() without the library call (half away from zero; a candidate only).
+inline std::int64_t fast_rep_candidate(double value) {
+  const double limit = static_cast<double>(wire::kMaxInputLevel);
+  const double x = std::clamp(value, -limit, limit);
+  return static_cast<std::int64_t>(x + std::copysign(0.5, x));
 }
 
 // round_level() without its range check, for x already known in range: the same value
@@ -868,18 +876,18 @@ void PacketSearch::solve_region(std::size_t k) {
         const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
         std::array<std::int64_t, 8> reps{};
         std::size_t rep_count = 0;
-        reps[rep_count++] = rep_candidate(projected);
+        reps[rep_count++] = fast_rep_candidate(projected);
         if (!intra) {
           reps[rep_count++] = predicted;
           reps[rep_count++] = path.rep;
         }
         const std::size_t rep_i = fap_index(region.patterns[pu].rep_fap);
         if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
-        if (!intra) {
-          const double gap = projected - static_cast<double>(predicted);
-          for (double share : {0.25, 0.5, 0.75})
-            reps[rep_count++] = rep_candidate(static_cast<double>(predicted) + share * gap);
-        }
+        // Half way from the prediction to the projection (1/4 and 3/4 too, as frame by
+        // frame, measured: no better rate at the same error, 20% slower).
+        if (!intra)
+          reps[rep_count++] =
+              fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
         for (std::size_t r = 0; r < rep_count; ++r) {
           const std::int64_t rep = reps[r];
           if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
