@@ -777,6 +777,8 @@ void PacketSearch::solve_region(std::size_t k) {
   std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
   std::array<std::size_t, kFapCount> fap_j{};
   std::array<double, kFapCount> y{}, step{};
+  // Per pattern, its ratios of the masked FAPs in order: [pattern x count + c].
+  std::vector<double> gathered_ratio(patterns * region.faps.size());
   const double limit = static_cast<double>(wire::kMaxLevel);
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
@@ -800,9 +802,11 @@ void PacketSearch::solve_region(std::size_t k) {
     std::array<int, 3> top{-1, -1, -1};
     for (std::size_t p = 0; p < patterns; ++p) {
       const std::vector<double>& ratio = region.patterns[p].ratio;
+      double* gathered = &gathered_ratio[p * count];
       double a = 0, b = 0, m = 0;
       for (std::size_t c = 0; c < count; ++c) {
         const double r = ratio[fap_j[c]];
+        gathered[c] = r;
         a += r * y[c];
         b += r * r;
         m = std::max(m, std::fabs(r));
@@ -822,18 +826,18 @@ void PacketSearch::solve_region(std::size_t k) {
     cache.clear();
     auto distortion = [&](int p, std::int64_t rep, double& value) {
       if (cache.find(p, rep, value)) return true;
-      const std::vector<double>& ratio = region.patterns[static_cast<std::size_t>(p)].ratio;
+      const double* ratio = &gathered_ratio[static_cast<std::size_t>(p) * count];
       const double rep_d = static_cast<double>(rep);
-      const bool safe = max_ratio[static_cast<std::size_t>(p)] * std::fabs(rep_d) < limit;
       double d = 0;
-      for (std::size_t c = 0; c < count; ++c) {
-        std::int64_t level = 0;
-        if (safe) {
-          level = round_in_range(ratio[fap_j[c]] * rep_d);
-        } else if (!round_level(ratio[fap_j[c]] * rep_d, level)) {
-          return false;
+      if (max_ratio[static_cast<std::size_t>(p)] * std::fabs(rep_d) < limit) {
+        for (std::size_t c = 0; c < count; ++c)
+          d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep_d))) * step[c];
+      } else {
+        for (std::size_t c = 0; c < count; ++c) {
+          std::int64_t level = 0;
+          if (!round_level(ratio[c] * rep_d, level)) return false;
+          d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
         }
-        d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
       }
       value = d * lambda_q8_;
       cache.store(p, rep, value);
@@ -848,8 +852,8 @@ void PacketSearch::solve_region(std::size_t k) {
       if (kept.size() == beam_ && !(next.cost < kept.back().cost)) return;
       for (std::size_t q = 0; q < kept.size(); ++q) {
         const Path& other = kept[q];
-        if (other.pattern != next.pattern || other.rep != next.rep ||
-            other.have_change != next.have_change || other.last_change != next.last_change)
+        if (other.rep != next.rep || other.pattern != next.pattern ||
+            other.last_change != next.last_change || other.have_change != next.have_change)
           continue;
         if (!(next.cost < other.cost)) return;
         kept.erase(kept.begin() + static_cast<long>(q));
