@@ -128,6 +128,13 @@ struct StreamEncoder::Impl {
       if (!syntax.region[k].active) continue;
       if (forced) {
         syntax.region[k] = forced->decision(t, k);
+        // The search followed the coder's rep prediction along its path (tests).
+        if (check_search && state.have_prev &&
+            forced->predicted_rep(t, k) != codec::rep_prediction(state, k))
+          throw Error("internal error: frame " + std::to_string(frame_number) + " region " +
+                      params.regions[k].name + ": the packet search predicted rep " +
+                      std::to_string(forced->predicted_rep(t, k)) + ", the coder " +
+                      std::to_string(codec::rep_prediction(state, k)));
         for (int fap : params.regions[k].faps) syntax.coded[fap_index(fap)] = 0;
       } else {
         choose_region(k, frame, frame_number);

@@ -759,6 +759,7 @@ void PacketSearch::add_frame(const std::bitset<kFapCount>& mask,
   f.scaled = scaled;
   f.target = target;
   f.choice.assign(params_->regions.size(), RegionSyntax{});
+  f.predicted.assign(params_->regions.size(), 0);
 }
 
 void PacketSearch::solve() {
@@ -864,10 +865,28 @@ void PacketSearch::solve_region(std::size_t k) {
       kept.insert(at, next);
       if (kept.size() > beam_) kept.pop_back();
     };
+    // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
+    // its velocity state carried as advance_state() carries the coder's.
+    auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost) {
+      const Path& path = from[h];
+      Path next = path;
+      next.cost = cost;
+      next.pattern = pattern;
+      next.rep = rep;
+      next.predicted = path.rep + rep_velocity_of(path);
+      next.parent = static_cast<std::uint32_t>(h);
+      if (!intra && path.pattern >= 0) {
+        const std::int64_t change = rep - path.rep;
+        track_rep_error(next.err_hold, change);
+        if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
+        next.last_change = change;
+        next.have_change = true;
+      }
+      return next;
+    };
     for (std::size_t h = 0; h < from.size(); ++h) {
       const Path& path = from[h];
-      const bool velocity_on = path.have_change && path.err_velocity < path.err_hold;
-      const std::int64_t predicted = path.rep + (velocity_on ? path.last_change : 0);
+      const std::int64_t predicted = path.rep + rep_velocity_of(path);
       // The path's own pattern too: switching costs bits.
       std::array<int, 4> tried{top[0], top[1], top[2], -1};
       if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
@@ -907,31 +926,13 @@ void PacketSearch::solve_region(std::size_t k) {
           if (kept.size() == beam_ && !(bits < kept.back().cost)) continue;
           double d = 0;
           if (!distortion(p, rep, d)) continue;
-          Path next = path;
-          next.cost = bits + d;
-          next.pattern = p;
-          next.rep = rep;
-          next.parent = static_cast<std::uint32_t>(h);
-          if (!intra && path.pattern >= 0) {
-            const std::int64_t change = rep - path.rep;
-            track_rep_error(next.err_hold, change);
-            if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
-            next.last_change = change;
-            next.have_change = true;
-          }
-          offer(next);
+          offer(extend(h, p, rep, bits + d));
         }
       }
     }
     if (kept.empty()) {
       // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
-      for (std::size_t h = 0; h < from.size(); ++h) {
-        Path next = from[h];
-        next.pattern = 0;
-        next.rep = 0;
-        next.parent = static_cast<std::uint32_t>(h);
-        offer(next);
-      }
+      for (std::size_t h = 0; h < from.size(); ++h) offer(extend(h, 0, 0, from[h].cost));
     }
     active_frames.push_back(t);
   }
@@ -941,6 +942,7 @@ void PacketSearch::solve_region(std::size_t k) {
     const Path& path = paths_[layer][index];
     frame_[active_frames[layer]].choice[k] =
         RegionSyntax{true, path.pattern, path.rep, wire::kResidualNone};
+    frame_[active_frames[layer]].predicted[k] = path.predicted;
     index = path.parent;
   }
 }

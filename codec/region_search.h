@@ -175,6 +175,9 @@ class PacketSearch {
   void solve();
   // After solve(): the choice for region k (active) in frame t of the packet.
   const RegionSyntax& decision(std::size_t t, std::size_t k) const { return frame_[t].choice[k]; }
+  // The rep_level prediction the search priced that choice against (inter frames): the
+  // encoder's check compares it with the coder's own (rep_prediction()).
+  std::int64_t predicted_rep(std::size_t t, std::size_t k) const { return frame_[t].predicted[k]; }
 
  private:
   struct FrameRecord {
@@ -182,6 +185,7 @@ class PacketSearch {
     std::array<double, kFapCount> scaled{};
     std::array<std::int64_t, kFapCount> target{};
     std::vector<RegionSyntax> choice;
+    std::vector<std::int64_t> predicted;
   };
   // One path through the frames of one region: its price so far and the state the rep
   // prediction of the next frame needs (spec/bitstream.md, "Velocity").
@@ -193,8 +197,13 @@ class PacketSearch {
     bool have_change = false;
     std::uint64_t err_hold = 0;
     std::uint64_t err_velocity = 0;
-    std::uint32_t parent = 0;  // index in the previous active frame's paths
+    std::int64_t predicted = 0;  // the prediction of rep in this frame
+    std::uint32_t parent = 0;    // index in the previous active frame's paths
   };
+  // rep_velocity() of a path.
+  static std::int64_t rep_velocity_of(const Path& path) {
+    return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
+  }
   void solve_region(std::size_t k);
 
   const CodingParams* params_;
