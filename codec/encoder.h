@@ -1,5 +1,8 @@
-// The streaming .fapx encoder: zero look-ahead, one frame in at a time; each packet's bytes
-// come out as soon as its last frame has been pushed (spec/bitstream.md, "Streaming").
+// The streaming .fapx encoder: one frame in at a time, no look-ahead beyond the open packet;
+// each packet's bytes come out as soon as its last frame has been pushed (spec/bitstream.md,
+// "Streaming"). Bounded streams code every frame as it is pushed; patterns-only streams
+// (with the packet search, EncodeOptions::packet_search_beam) code a packet's frames when
+// its last one is in, so a frame's bad value is reported then.
 #pragma once
 
 #include <cstdint>
@@ -31,7 +34,8 @@ class StreamEncoder {
 
   // Codes one frame; appends to out the bytes that became ready (the stream header before
   // the first frame, a whole packet after the last frame of each packet). Throws
-  // fapx::Error when a value cannot be coded (not finite, or too large for the step).
+  // fapx::Error when a value cannot be coded (not finite, or too large for the step): at
+  // its own frame, or with the packet search at the packet's last frame (or finish()).
   void push(const FapFrame& frame, long frame_number, std::vector<std::uint8_t>& out);
   // Closes the last packet (and writes the header of an empty stream).
   void finish(std::vector<std::uint8_t>& out);

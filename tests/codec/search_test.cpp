@@ -237,5 +237,31 @@ TEST(PacketSearch, CostsLessThanFrameByFrameOnTheRealTracks) {
   EXPECT_LT(packet, frame);
 }
 
+// The packet search codes a packet when its last frame is in: a value that cannot be coded
+// is reported then (or by finish()), still naming its frame and FAP.
+TEST(PacketSearch, ReportsAValueThatCannotBeCodedWithItsFrame) {
+  const Codebook codebook = testing::hand_codebook();
+  const Track track = testing::synth_track(testing::SynthOptions{});
+  EncodeOptions options;
+  options.patterns_only = true;
+  options.intra_period = 10;
+  StreamEncoder encoder(TrackInfo{}, codebook, options);
+  std::vector<std::uint8_t> out;
+  for (long f = 0; f < 13; ++f) {
+    FapFrame frame = track.frames[static_cast<std::size_t>(f)];
+    if (f == 12) frame.set(3, std::nan(""));
+    encoder.push(frame, f, out);
+  }
+  const std::size_t after_first_packet = out.size();
+  EXPECT_GT(after_first_packet, 0u);
+  try {
+    encoder.finish(out);
+    ADD_FAILURE() << "NaN accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 12: FAP 3"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(out.size(), after_first_packet);  // nothing of the bad packet went out
+}
+
 }  // namespace
 }  // namespace fapx
