@@ -29,6 +29,7 @@ struct EncodeArgs {
   std::optional<double> max_error;
   bool patterns_only = false;
   std::optional<double> lambda;
+  std::optional<int> packet_beam;
   std::string codebook;
   bool embed_codebook = false;
   int intra = 0;
@@ -36,11 +37,11 @@ struct EncodeArgs {
 };
 
 void encode_mpeg4(const EncodeArgs& args) {
-  if (args.max_error || args.patterns_only || args.lambda || !args.codebook.empty() ||
-      args.embed_codebook)
+  if (args.max_error || args.patterns_only || args.lambda || args.packet_beam ||
+      !args.codebook.empty() || args.embed_codebook)
     throw Error(
-        "encode: --max-error, --patterns-only, --lambda, --codebook and --embed-codebook apply "
-        "to --codec fapx only");
+        "encode: --max-error, --patterns-only, --lambda, --packet-beam, --codebook and "
+        "--embed-codebook apply to --codec fapx only");
   const FapReadResult read = read_fap_file(args.input);
   for (const std::string& w : read.warnings) std::cerr << "fapx: warning: " << w << "\n";
   mpeg4::Mpeg4Options options;
@@ -59,6 +60,7 @@ void encode_fapx(const EncodeArgs& args) {
   options.max_error = args.max_error;
   options.patterns_only = args.patterns_only;
   if (args.lambda) options.patterns_only_lambda = *args.lambda;
+  if (args.packet_beam) options.packet_search_beam = *args.packet_beam;
   options.intra_period = args.intra;
   options.embed_codebook = args.embed_codebook;
 
@@ -125,9 +127,14 @@ void add_encode_command(CLI::App& app) {
                     "(lossy, the lowest rate; FAPs of no region keep the bound)");
   command
       ->add_option("--lambda", args->lambda,
-                   "with --patterns-only: bits one squared FAPU of error is worth (default "
-                   "1/1024 = 0.0009765625); smaller: fewer bits, more error")
+                   "with --patterns-only: bits one FAPU of absolute error is worth (default "
+                   "1/40 = 0.025); smaller: fewer bits, more error")
       ->check(CLI::Range(0.0, 1000.0));
+  command
+      ->add_option("--packet-beam", args->packet_beam,
+                   "with --patterns-only: paths kept per region when choosing over each "
+                   "packet's frames (default 8; 0: frame by frame, faster, more bits)")
+      ->check(CLI::Range(0, 64));
   command->add_option("--codebook", args->codebook, ".fapp codebook (default: the built-in one)");
   command->add_flag("--embed-codebook", args->embed_codebook,
                     "put the codebook in the stream (else the stream names it by hash)");
