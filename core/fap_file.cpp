@@ -438,4 +438,29 @@ void write_fap_file(const std::filesystem::path& path, const Track& track) {
   write_file_atomically(path, [&](std::ostream& out) { write_fap(out, track); });
 }
 
+std::vector<std::filesystem::path> find_fap_files(std::span<const std::string> inputs) {
+  std::vector<std::filesystem::path> files;
+  for (const std::string& input : inputs) {
+    std::error_code ec;
+    const std::filesystem::path path(input);
+    if (std::filesystem::is_directory(path, ec)) {
+      std::vector<std::filesystem::path> found;
+      for (auto it = std::filesystem::recursive_directory_iterator(path, ec);
+           !ec && it != std::filesystem::end(it); it.increment(ec)) {
+        if (it->is_regular_file(ec) && it->path().extension() == ".fap")
+          found.push_back(it->path());
+      }
+      if (ec) throw Error(input + ": cannot read folder: " + ec.message());
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (std::filesystem::exists(path, ec)) {
+      files.push_back(path);
+    } else {
+      throw Error(input + ": no such file or folder");
+    }
+  }
+  if (files.empty()) throw Error("no .fap files in the inputs given");
+  return files;
+}
+
 }  // namespace fapx

@@ -5,6 +5,7 @@
 #include <iosfwd>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -60,5 +61,9 @@ FapReadResult read_fap_file(const std::filesystem::path& path);
 void write_fap(std::ostream& out, const Track& track);
 // Atomic (temporary file + rename); "-" writes standard output.
 void write_fap_file(const std::filesystem::path& path, const Track& track);
+
+// The .fap files named by inputs: files as given, folders searched recursively for *.fap
+// (sorted, so a run is reproducible). Throws fapx::Error for a missing input or no file.
+std::vector<std::filesystem::path> find_fap_files(std::span<const std::string> inputs);
 
 }  // namespace fapx

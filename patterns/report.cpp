@@ -9,8 +9,6 @@
 
 namespace fapx {
 
-namespace fs = std::filesystem;
-
 const std::vector<PaperTable2Row>& paper_table2() {
   static const std::vector<PaperTable2Row> rows = {
       {"eyebrow", 5, 0.57},   {"eyelid", 6, 0.61},     {"eyeball", 10, 0.55},
@@ -165,31 +163,6 @@ std::string format_evaluation(const std::vector<RegionEvaluation>& evaluation) {
   out << "MAE: mean |error| per FAP value with the best pattern and the true representative "
          "value (Eq. 6); |value|: mean |FAP| (the error of sending nothing)\n";
   return out.str();
-}
-
-std::vector<fs::path> find_fap_files(std::span<const std::string> inputs) {
-  std::vector<fs::path> files;
-  for (const std::string& input : inputs) {
-    std::error_code ec;
-    const fs::path path(input);
-    if (fs::is_directory(path, ec)) {
-      std::vector<fs::path> found;
-      for (auto it = fs::recursive_directory_iterator(path, ec); !ec && it != fs::end(it);
-           it.increment(ec)) {
-        if (it->is_regular_file(ec) && it->path().extension() == ".fap")
-          found.push_back(it->path());
-      }
-      if (ec) throw Error(input + ": cannot read folder: " + ec.message());
-      std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
-    } else if (fs::exists(path, ec)) {
-      files.push_back(path);
-    } else {
-      throw Error(input + ": no such file or folder");
-    }
-  }
-  if (files.empty()) throw Error("no .fap files in the inputs given");
-  return files;
 }
 
 }  // namespace fapx

@@ -2,7 +2,6 @@
 // (average silhouette against Cn per region) as CSV and SVG, dendrograms as CSV.
 #pragma once
 
-#include <filesystem>
 #include <optional>
 #include <span>
 #include <string>
@@ -46,9 +45,5 @@ std::vector<RegionEvaluation> evaluate_codebook(const Codebook& codebook,
                                                 std::span<const Track> tracks,
                                                 const LearnOptions& options);
 std::string format_evaluation(const std::vector<RegionEvaluation>& evaluation);
-
-// The .fap files named by inputs: files as given, folders searched recursively for *.fap
-// (sorted, so a run is reproducible). Throws fapx::Error for a missing input or no file.
-std::vector<std::filesystem::path> find_fap_files(std::span<const std::string> inputs);
 
 }  // namespace fapx

@@ -212,10 +212,7 @@ int main(int argc, char** argv) {
     std::printf("codec_rates: %s not found: nothing measured\n", dir.string().c_str());
     return 0;
   }
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = fapx::find_fap_files(std::array{dir.string()});
   fapx::Codebook chosen = fapx::default_codebook();
   if (!codebook_file.empty()) chosen = fapx::load_codebook(codebook_file);
   if (learn) {

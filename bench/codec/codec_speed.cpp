@@ -274,11 +274,9 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
 std::vector<fapx::FapFrame> make_real_track(long frames) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(FAPX_SOURCE_DIR) / ".." / "shared" / "data" / "fap" / "xface";
-  std::vector<fs::path> files;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".fap") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  if (!fs::is_directory(dir, ec)) return {};
+  const std::vector<fs::path> files = fapx::find_fap_files(std::array{dir.string()});
   std::vector<fapx::FapFrame> pieces;
   for (const auto& file : files) {
     const fapx::Track track = fapx::read_fap_file(file).track;

@@ -2,6 +2,7 @@
 // the bound holds for every FAP of every frame at Q = 1, 2, 4, 8, 16, and losslessly at 0.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 
 #include "codec/codec.h"
@@ -13,12 +14,7 @@ namespace fapx {
 namespace {
 
 std::vector<std::filesystem::path> real_fap_files(const std::filesystem::path& data) {
-  std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(data / "fap"))
-    if (entry.is_regular_file() && entry.path().extension() == ".fap")
-      files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  return files;
+  return find_fap_files(std::array{(data / "fap").string()});
 }
 
 TEST(RealData, EveryTrackRoundTripsWithinTheBound) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -65,12 +66,8 @@ namespace {
 // tracks, and spend fewer bits at every coarser Q.
 TEST(Compare, BaselineRatesArePlausibleOnTheXfaceTracks) {
   FAPX_REQUIRE_SHARED_DATA(data);
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(data / "fap" / "xface")) {
-    if (e.path().extension() == ".fap") files.push_back(e.path());
-  }
-  ASSERT_FALSE(files.empty());
-  std::sort(files.begin(), files.end());
+  const std::vector<std::filesystem::path> files =
+      find_fap_files(std::array{(data / "fap" / "xface").string()});
   const Comparison c = compare_files(files, baseline_coders({1, 4, 16}));
   ASSERT_EQ(c.average.size(), 3u);
   EXPECT_GT(c.average[0].kbit_per_s, c.average[1].kbit_per_s);

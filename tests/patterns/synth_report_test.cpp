@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/fap_file.h"
 #include "patterns/regions.h"
 #include "patterns/report.h"
 #include "patterns/synth.h"
