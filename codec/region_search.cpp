@@ -687,54 +687,70 @@ inline void track_rep_error(std::uint64_t& sum, std::int64_t error) {
   sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20);
 }
 
-// Distortions of the (pattern, rep) pairs of one frame and region, priced once each.
-class DistortionCache {
+}  // namespace
+
+// Distortions of the (pattern, rep) pairs of one frame and region, priced once each. A
+// slot is used when its stamp is the current one, so starting a frame costs nothing.
+class PacketSearch::DistortionCache {
  public:
-  void clear() { used_.fill(false); }
-  bool find(int pattern, std::int64_t rep, double& value) const {
-    for (std::size_t s = slot_of(pattern, rep), n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
-      if (!used_[s]) return false;
+  void clear() {
+    if (++stamp_ == 0) {
+      used_.fill(0);
+      stamp_ = 1;
+    }
+  }
+  // The slot of (pattern, rep): found (its value is there) or the free one to store into.
+  std::size_t slot(int pattern, std::int64_t rep, bool& found) const {
+    std::size_t s = slot_of(pattern, rep);
+    for (std::size_t n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
+      if (used_[s] != stamp_) break;
       if (pattern_[s] == pattern && rep_[s] == rep) {
-        value = value_[s];
-        return true;
+        found = true;
+        return s;
       }
     }
-    return false;
+    found = false;
+    return s;
   }
-  void store(int pattern, std::int64_t rep, double value) {
-    for (std::size_t s = slot_of(pattern, rep), n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
-      if (used_[s]) continue;
-      used_[s] = true;
-      pattern_[s] = pattern;
-      rep_[s] = rep;
-      value_[s] = value;
-      return;
-    }
+  double value(std::size_t s) const { return value_[s]; }
+  // valid: false when the pair cannot be coded (a level out of range).
+  bool valid(std::size_t s) const { return valid_[s]; }
+  void store(std::size_t s, int pattern, std::int64_t rep, bool valid, double value) {
+    if (used_[s] == stamp_) return;  // full (never with the few pairs of a frame)
+    used_[s] = stamp_;
+    pattern_[s] = pattern;
+    rep_[s] = rep;
+    valid_[s] = valid;
+    value_[s] = value;
   }
 
  private:
   static constexpr std::size_t kSlots = 256;
   static std::size_t slot_of(int pattern, std::int64_t rep) {
     const auto h = static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull +
-                   static_cast<std::uint64_t>(pattern);
+                   static_cast<std::uint64_t>(pattern) * 0xC2B2AE3D27D4EB4Full;
     return static_cast<std::size_t>(h >> 56);
   }
-  std::array<bool, kSlots> used_{};
+  std::uint32_t stamp_ = 0;
+  std::array<std::uint32_t, kSlots> used_{};
   std::array<int, kSlots> pattern_{};
   std::array<std::int64_t, kSlots> rep_{};
+  std::array<bool, kSlots> valid_{};
   std::array<double, kSlots> value_{};
 };
-
-}  // namespace
 
 PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lambda,
                            std::size_t beam)
     : params_(&params),
       lambda_q8_(patterns_only_lambda * 256.0),
-      beam_(std::max<std::size_t>(beam, 1)) {
+      beam_(std::max<std::size_t>(beam, 1)),
+      start_(1),
+      cache_(std::make_unique<DistortionCache>()) {
   // The prices never change (the models as every packet starts them): tabled once.
   pattern_cost_.resize(params.regions.size());
   delta_cost_.resize(params.regions.size());
+  delta_floor_.resize(params.regions.size());
+  rep_j_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -747,8 +763,16 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
             pattern_index_cost_q8(models, region, static_cast<int>(prev), static_cast<int>(p));
     for (std::int64_t v = -kDeltaTable; v <= kDeltaTable; ++v)
       delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
+    delta_floor_[k] = int_cost_floor_q8(models.rep_delta);
+    rep_j_[k].assign(n, -1);
+    for (std::size_t p = 0; p < n; ++p) {
+      const auto at = std::find(region.faps.begin(), region.faps.end(), region.patterns[p].rep_fap);
+      if (at != region.faps.end()) rep_j_[k][p] = static_cast<int>(at - region.faps.begin());
+    }
   }
 }
+
+PacketSearch::~PacketSearch() = default;
 
 void PacketSearch::add_frame(const std::bitset<kFapCount>& mask,
                              const std::array<double, kFapCount>& scaled,
@@ -771,28 +795,33 @@ void PacketSearch::solve_region(std::size_t k) {
   const std::size_t patterns = region.patterns.size();
   if (patterns == 0) return;
   const RegionModels& models = params_->initial.region[k];
-  std::vector<std::size_t> active_frames;
+  active_frames_.clear();
   if (paths_.size() < frames_) paths_.resize(frames_);
-  const std::vector<Path> start(1);
-  DistortionCache cache;
+  DistortionCache& cache = *cache_;
   std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
   std::array<std::size_t, kFapCount> fap_j{};
+  std::array<int, kFapCount> position_of_j{};  // gather position of region FAP j, or -1
   std::array<double, kFapCount> y{}, step{};
   // Per pattern, its ratios of the masked FAPs in order: [pattern x count + c].
-  std::vector<double> gathered_ratio(patterns * region.faps.size());
+  gathered_ratio_.resize(patterns * region.faps.size());
   const double limit = static_cast<double>(wire::kMaxLevel);
+  const std::vector<int>& rep_j = rep_j_[k];
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
     if (!region_active(region, f.mask)) continue;
-    const std::size_t layer = active_frames.size();
-    const std::vector<Path>& from = layer == 0 ? start : paths_[layer - 1];
+    const std::size_t layer = active_frames_.size();
+    const std::vector<Path>& from = layer == 0 ? start_ : paths_[layer - 1];
     const bool intra = t == 0;
+    // No rep_level costs less than this (intra: no floor kept).
+    const std::uint32_t rep_floor = intra ? 0 : delta_floor_[k];
 
     std::size_t count = 0;
     double sum_y2 = 0;
     for (std::size_t j = 0; j < region.faps.size(); ++j) {
       const std::size_t i = fap_index(region.faps[j]);
+      position_of_j[j] = -1;
       if (!f.mask.test(i)) continue;
+      position_of_j[j] = static_cast<int>(count);
       fap_j[count] = j;
       y[count] = f.scaled[i];
       step[count] = params_->step[i];
@@ -803,7 +832,7 @@ void PacketSearch::solve_region(std::size_t k) {
     std::array<int, 3> top{-1, -1, -1};
     for (std::size_t p = 0; p < patterns; ++p) {
       const std::vector<double>& ratio = region.patterns[p].ratio;
-      double* gathered = &gathered_ratio[p * count];
+      double* gathered = &gathered_ratio_[p * count];
       double a = 0, b = 0, m = 0;
       for (std::size_t c = 0; c < count; ++c) {
         const double r = ratio[fap_j[c]];
@@ -825,12 +854,16 @@ void PacketSearch::solve_region(std::size_t k) {
       }
     }
     cache.clear();
-    auto distortion = [&](int p, std::int64_t rep, double& value) {
-      if (cache.find(p, rep, value)) return true;
-      const double* ratio = &gathered_ratio[static_cast<std::size_t>(p) * count];
-      const double rep_d = static_cast<double>(rep);
+    // The price of lambda x distortion of (p, rep): one FAP's share of it, a lower bound.
+    auto one_fap_share = [&](std::size_t pu, std::size_t c, double rep_d) {
+      const double ratio = gathered_ratio_[pu * count + c];
+      return std::fabs(y[c] - static_cast<double>(round_in_range(ratio * rep_d))) * step[c] *
+             lambda_q8_;
+    };
+    auto distortion = [&](std::size_t pu, double rep_d, double& value) {
+      const double* ratio = &gathered_ratio_[pu * count];
       double d = 0;
-      if (max_ratio[static_cast<std::size_t>(p)] * std::fabs(rep_d) < limit) {
+      if (max_ratio[pu] * std::fabs(rep_d) < limit) {
         for (std::size_t c = 0; c < count; ++c)
           d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep_d))) * step[c];
       } else {
@@ -841,7 +874,6 @@ void PacketSearch::solve_region(std::size_t k) {
         }
       }
       value = d * lambda_q8_;
-      cache.store(p, rep, value);
       return true;
     };
 
@@ -849,8 +881,10 @@ void PacketSearch::solve_region(std::size_t k) {
     // first found among equals first).
     std::vector<Path>& kept = paths_[layer];
     kept.clear();
+    // Whether a path of price cost would be kept: below the worst kept when the beam is
+    // full. Every price below only grows from a bound, so a bound that fails prunes.
+    auto could_keep = [&](double cost) { return kept.size() < beam_ || cost < kept.back().cost; };
     auto offer = [&](const Path& next) {
-      if (kept.size() == beam_ && !(next.cost < kept.back().cost)) return;
       for (std::size_t q = 0; q < kept.size(); ++q) {
         const Path& other = kept[q];
         if (other.rep != next.rep || other.pattern != next.pattern ||
@@ -886,6 +920,8 @@ void PacketSearch::solve_region(std::size_t k) {
     };
     for (std::size_t h = 0; h < from.size(); ++h) {
       const Path& path = from[h];
+      // The paths come in order of price, and no extension costs less than its path.
+      if (!could_keep(path.cost)) break;
       const std::int64_t predicted = path.rep + rep_velocity_of(path);
       // The path's own pattern too: switching costs bits.
       std::array<int, 4> tried{top[0], top[1], top[2], -1};
@@ -896,6 +932,8 @@ void PacketSearch::solve_region(std::size_t k) {
         const auto pu = static_cast<std::size_t>(p);
         const std::uint32_t pattern_cost =
             pattern_cost_[k][static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
+        const double base = path.cost + pattern_cost;
+        if (!could_keep(base + rep_floor)) continue;
         const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
         std::array<std::int64_t, 8> reps{};
         std::size_t rep_count = 0;
@@ -911,6 +949,7 @@ void PacketSearch::solve_region(std::size_t k) {
         if (!intra)
           reps[rep_count++] =
               fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+        const int rep_position = rep_j[pu] >= 0 ? position_of_j[static_cast<std::size_t>(rep_j[pu])] : -1;
         for (std::size_t r = 0; r < rep_count; ++r) {
           const std::int64_t rep = reps[r];
           if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
@@ -922,27 +961,45 @@ void PacketSearch::solve_region(std::size_t k) {
               : delta >= -kDeltaTable && delta <= kDeltaTable
                   ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
                   : int_cost_q8(models.rep_delta, delta);
-          const double bits = path.cost + pattern_cost + rep_cost;
-          if (kept.size() == beam_ && !(bits < kept.back().cost)) continue;
+          const double bits = base + rep_cost;
+          if (!could_keep(bits)) continue;
+          bool found = false;
+          const std::size_t slot = cache.slot(p, rep, found);
           double d = 0;
-          if (!distortion(p, rep, d)) continue;
+          if (found) {
+            if (!cache.valid(slot)) continue;
+            d = cache.value(slot);
+          } else {
+            const auto rep_d = static_cast<double>(rep);
+            // The rep FAP's own share first: most pairs that cannot be kept stop here.
+            if (rep_position >= 0 && max_ratio[pu] * std::fabs(rep_d) < limit &&
+                !could_keep(bits + one_fap_share(pu, static_cast<std::size_t>(rep_position), rep_d)))
+              continue;
+            const bool valid = distortion(pu, rep_d, d);
+            cache.store(slot, p, rep, valid, d);
+            if (!valid) continue;
+          }
+          if (!could_keep(bits + d)) continue;
           offer(extend(h, p, rep, bits + d));
         }
       }
     }
     if (kept.empty()) {
       // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
-      for (std::size_t h = 0; h < from.size(); ++h) offer(extend(h, 0, 0, from[h].cost));
+      for (std::size_t h = 0; h < from.size(); ++h) {
+        const Path next = extend(h, 0, 0, from[h].cost);
+        if (could_keep(next.cost)) offer(next);
+      }
     }
-    active_frames.push_back(t);
+    active_frames_.push_back(t);
   }
   // Back along the cheapest path.
   std::uint32_t index = 0;
-  for (std::size_t layer = active_frames.size(); layer-- > 0;) {
+  for (std::size_t layer = active_frames_.size(); layer-- > 0;) {
     const Path& path = paths_[layer][index];
-    frame_[active_frames[layer]].choice[k] =
+    frame_[active_frames_[layer]].choice[k] =
         RegionSyntax{true, path.pattern, path.rep, wire::kResidualNone};
-    frame_[active_frames[layer]].predicted[k] = path.predicted;
+    frame_[active_frames_[layer]].predicted[k] = path.predicted;
     index = path.parent;
   }
 }

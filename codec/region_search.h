@@ -9,6 +9,7 @@
 #include <array>
 #include <bitset>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "codec/frame_syntax.h"
@@ -167,6 +168,7 @@ class PacketSearch {
  public:
   // patterns_only_lambda as for RegionSearch; beam: paths kept per region and frame.
   PacketSearch(const CodingParams& params, double patterns_only_lambda, std::size_t beam);
+  ~PacketSearch();
 
   void clear() { frames_ = 0; }
   // The frames of the packet, in order.
@@ -205,10 +207,16 @@ class PacketSearch {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
   }
   void solve_region(std::size_t k);
+  class DistortionCache;
 
   const CodingParams* params_;
   double lambda_q8_;
   std::size_t beam_;
+  // Reused from region to region and packet to packet (no allocation once warm).
+  std::vector<Path> start_;  // the one empty path before the first frame
+  std::unique_ptr<DistortionCache> cache_;
+  std::vector<std::size_t> active_frames_;
+  std::vector<double> gathered_ratio_;
   std::vector<FrameRecord> frame_;
   std::size_t frames_ = 0;
   std::vector<std::vector<Path>> paths_;  // per active frame of the region being solved
@@ -217,6 +225,8 @@ class PacketSearch {
   static constexpr std::int64_t kDeltaTable = 64;
   std::vector<std::vector<std::uint32_t>> pattern_cost_;
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
+  std::vector<std::uint32_t> delta_floor_;  // int_cost_floor_q8 of rep_delta
+  std::vector<std::vector<int>> rep_j_;     // [region][pattern]: the rep FAP's j, or -1
 };
 
 }  // namespace fapx::codec
