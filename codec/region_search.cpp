@@ -750,7 +750,7 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
   pattern_cost_.resize(params.regions.size());
   delta_cost_.resize(params.regions.size());
   delta_floor_.resize(params.regions.size());
-  rep_j_.resize(params.regions.size());
+  rep_fap_index_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -764,11 +764,9 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
     for (std::int64_t v = -kDeltaTable; v <= kDeltaTable; ++v)
       delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
     delta_floor_[k] = int_cost_floor_q8(models.rep_delta);
-    rep_j_[k].assign(n, -1);
-    for (std::size_t p = 0; p < n; ++p) {
-      const auto at = std::find(region.faps.begin(), region.faps.end(), region.patterns[p].rep_fap);
-      if (at != region.faps.end()) rep_j_[k][p] = static_cast<int>(at - region.faps.begin());
-    }
+    rep_fap_index_[k].resize(n);
+    for (std::size_t p = 0; p < n; ++p)
+      rep_fap_index_[k][p] = fap_index(region.patterns[p].rep_fap);
   }
 }
 
@@ -800,12 +798,11 @@ void PacketSearch::solve_region(std::size_t k) {
   DistortionCache& cache = *cache_;
   std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
   std::array<std::size_t, kFapCount> fap_j{};
-  std::array<int, kFapCount> position_of_j{};  // gather position of region FAP j, or -1
   std::array<double, kFapCount> y{}, step{};
   // Per pattern, its ratios of the masked FAPs in order: [pattern x count + c].
   gathered_ratio_.resize(patterns * region.faps.size());
   const double limit = static_cast<double>(wire::kMaxLevel);
-  const std::vector<int>& rep_j = rep_j_[k];
+  const std::vector<std::size_t>& rep_fap_index = rep_fap_index_[k];
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
     if (!region_active(region, f.mask)) continue;
@@ -819,9 +816,7 @@ void PacketSearch::solve_region(std::size_t k) {
     double sum_y2 = 0;
     for (std::size_t j = 0; j < region.faps.size(); ++j) {
       const std::size_t i = fap_index(region.faps[j]);
-      position_of_j[j] = -1;
       if (!f.mask.test(i)) continue;
-      position_of_j[j] = static_cast<int>(count);
       fap_j[count] = j;
       y[count] = f.scaled[i];
       step[count] = params_->step[i];
@@ -854,12 +849,6 @@ void PacketSearch::solve_region(std::size_t k) {
       }
     }
     cache.clear();
-    // The price of lambda x distortion of (p, rep): one FAP's share of it, a lower bound.
-    auto one_fap_share = [&](std::size_t pu, std::size_t c, double rep_d) {
-      const double ratio = gathered_ratio_[pu * count + c];
-      return std::fabs(y[c] - static_cast<double>(round_in_range(ratio * rep_d))) * step[c] *
-             lambda_q8_;
-    };
     auto distortion = [&](std::size_t pu, double rep_d, double& value) {
       const double* ratio = &gathered_ratio_[pu * count];
       double d = 0;
@@ -883,28 +872,42 @@ void PacketSearch::solve_region(std::size_t k) {
     kept.clear();
     // Whether a path of price cost would be kept: below the worst kept when the beam is
     // full. Every price below only grows from a bound, so a bound that fails prunes.
-    auto could_keep = [&](double cost) { return kept.size() < beam_ || cost < kept.back().cost; };
+    // Candidates are numbered in the order of a plain loop over paths, patterns and reps
+    // (order = path x 32 + pattern slot x 8 + rep slot), and kept in order of (price,
+    // number): the first found among equal prices first. The kept set and its order are
+    // then the same whatever order the candidates are priced in, so the likely cheapest
+    // are priced first, and their price prunes the rest sooner.
+    auto before = [](double cost, std::uint32_t order, const Path& q) {
+      return cost < q.cost || (cost == q.cost && order < q.order);
+    };
+    // Whether a candidate of price cost (or of a bound of it) could be kept.
+    auto could_keep = [&](double cost, std::uint32_t order) {
+      return kept.size() < beam_ || before(cost, order, kept.back());
+    };
     auto offer = [&](const Path& next) {
       for (std::size_t q = 0; q < kept.size(); ++q) {
         const Path& other = kept[q];
         if (other.rep != next.rep || other.pattern != next.pattern ||
             other.last_change != next.last_change || other.have_change != next.have_change)
           continue;
-        if (!(next.cost < other.cost)) return;
+        if (!before(next.cost, next.order, other)) return;
         kept.erase(kept.begin() + static_cast<long>(q));
         break;
       }
-      auto at = std::upper_bound(kept.begin(), kept.end(), next.cost,
-                                 [](double cost, const Path& q) { return cost < q.cost; });
+      auto at = std::upper_bound(kept.begin(), kept.end(), next, [&](const Path& n, const Path& q) {
+        return before(n.cost, n.order, q);
+      });
       kept.insert(at, next);
       if (kept.size() > beam_) kept.pop_back();
     };
     // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
     // its velocity state carried as advance_state() carries the coder's.
-    auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost) {
+    auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
+                      std::uint32_t order) {
       const Path& path = from[h];
       Path next = path;
       next.cost = cost;
+      next.order = order;
       next.pattern = pattern;
       next.rep = rep;
       next.predicted = path.rep + rep_velocity_of(path);
@@ -918,77 +921,88 @@ void PacketSearch::solve_region(std::size_t k) {
       }
       return next;
     };
-    for (std::size_t h = 0; h < from.size(); ++h) {
-      const Path& path = from[h];
-      // The paths come in order of price, and no extension costs less than its path.
-      if (!could_keep(path.cost)) break;
-      const std::int64_t predicted = path.rep + rep_velocity_of(path);
-      // The path's own pattern too: switching costs bits.
+    // The patterns tried on path h: the three best projections and the path's own.
+    auto tried_of = [&](const Path& path) {
       std::array<int, 4> tried{top[0], top[1], top[2], -1};
       if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
         tried[3] = path.pattern;
-      for (int p : tried) {
-        if (p < 0) continue;
-        const auto pu = static_cast<std::size_t>(p);
-        const std::uint32_t pattern_cost =
-            pattern_cost_[k][static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
-        const double base = path.cost + pattern_cost;
-        if (!could_keep(base + rep_floor)) continue;
-        const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
-        std::array<std::int64_t, 8> reps{};
-        std::size_t rep_count = 0;
-        reps[rep_count++] = fast_rep_candidate(projected);
-        if (!intra) {
-          reps[rep_count++] = predicted;
-          reps[rep_count++] = path.rep;
-        }
-        const std::size_t rep_i = fap_index(region.patterns[pu].rep_fap);
-        if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
-        // Half way from the prediction to the projection (1/4 and 3/4 too, as frame by
-        // frame, measured: no better rate at the same error, 20% slower).
-        if (!intra)
-          reps[rep_count++] =
-              fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
-        const int rep_position = rep_j[pu] >= 0 ? position_of_j[static_cast<std::size_t>(rep_j[pu])] : -1;
-        for (std::size_t r = 0; r < rep_count; ++r) {
-          const std::int64_t rep = reps[r];
-          if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
-              reps.begin() + static_cast<long>(r))
-            continue;
-          const std::int64_t delta = rep - predicted;
-          const std::uint32_t rep_cost =
-              intra ? int_cost_q8(models.rep_intra[pu], rep)
-              : delta >= -kDeltaTable && delta <= kDeltaTable
-                  ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
-                  : int_cost_q8(models.rep_delta, delta);
-          const double bits = base + rep_cost;
-          if (!could_keep(bits)) continue;
-          bool found = false;
-          const std::size_t slot = cache.slot(p, rep, found);
-          double d = 0;
-          if (found) {
-            if (!cache.valid(slot)) continue;
-            d = cache.value(slot);
-          } else {
-            const auto rep_d = static_cast<double>(rep);
-            // The rep FAP's own share first: most pairs that cannot be kept stop here.
-            if (rep_position >= 0 && max_ratio[pu] * std::fabs(rep_d) < limit &&
-                !could_keep(bits + one_fap_share(pu, static_cast<std::size_t>(rep_position), rep_d)))
-              continue;
-            const bool valid = distortion(pu, rep_d, d);
-            cache.store(slot, p, rep, valid, d);
-            if (!valid) continue;
-          }
-          if (!could_keep(bits + d)) continue;
-          offer(extend(h, p, rep, bits + d));
-        }
+      return tried;
+    };
+    // Prices the reps of pattern slot s on path h.
+    auto expand = [&](std::size_t h, std::size_t s, int p) {
+      const Path& path = from[h];
+      const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
+      const auto pu = static_cast<std::size_t>(p);
+      const std::uint32_t pattern_cost =
+          pattern_cost_[k][static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
+      const double base = path.cost + pattern_cost;
+      if (!could_keep(base + rep_floor, order0)) return;
+      const std::int64_t predicted = path.rep + rep_velocity_of(path);
+      const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
+      std::array<std::int64_t, 8> reps{};
+      std::size_t rep_count = 0;
+      reps[rep_count++] = fast_rep_candidate(projected);
+      if (!intra) {
+        reps[rep_count++] = predicted;
+        reps[rep_count++] = path.rep;
       }
+      const std::size_t rep_i = rep_fap_index[pu];
+      if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
+      // Half way from the prediction to the projection (1/4 and 3/4 too, as frame by
+      // frame, measured: no better rate at the same error, 20% slower).
+      if (!intra)
+        reps[rep_count++] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+      for (std::size_t r = 0; r < rep_count; ++r) {
+        const std::int64_t rep = reps[r];
+        if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
+            reps.begin() + static_cast<long>(r))
+          continue;
+        const auto order = static_cast<std::uint32_t>(order0 + r);
+        const std::int64_t delta = rep - predicted;
+        const std::uint32_t rep_cost =
+            intra ? int_cost_q8(models.rep_intra[pu], rep)
+            : delta >= -kDeltaTable && delta <= kDeltaTable
+                ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
+                : int_cost_q8(models.rep_delta, delta);
+        const double bits = base + rep_cost;
+        if (!could_keep(bits, order)) continue;
+        bool found = false;
+        const std::size_t slot = cache.slot(p, rep, found);
+        double d = 0;
+        if (found) {
+          if (!cache.valid(slot)) continue;
+          d = cache.value(slot);
+        } else {
+          const bool valid = distortion(pu, static_cast<double>(rep), d);
+          cache.store(slot, p, rep, valid, d);
+          if (!valid) continue;
+        }
+        if (!could_keep(bits + d, order)) continue;
+        offer(extend(h, p, rep, bits + d, order));
+      }
+    };
+    // First every path with its own pattern (most paths go on as they are: switching
+    // costs bits), then the rest.
+    for (std::size_t h = 0; h < from.size(); ++h) {
+      const Path& path = from[h];
+      if (path.pattern < 0) continue;
+      const std::array<int, 4> tried = tried_of(path);
+      for (std::size_t s = 0; s < tried.size(); ++s)
+        if (tried[s] == path.pattern) expand(h, s, tried[s]);
+    }
+    for (std::size_t h = 0; h < from.size(); ++h) {
+      const Path& path = from[h];
+      // The paths come in order of price, and no extension costs less than its path.
+      if (!could_keep(path.cost, static_cast<std::uint32_t>(h * 32))) break;
+      const std::array<int, 4> tried = tried_of(path);
+      for (std::size_t s = 0; s < tried.size(); ++s)
+        if (tried[s] >= 0 && tried[s] != path.pattern) expand(h, s, tried[s]);
     }
     if (kept.empty()) {
       // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
       for (std::size_t h = 0; h < from.size(); ++h) {
-        const Path next = extend(h, 0, 0, from[h].cost);
-        if (could_keep(next.cost)) offer(next);
+        const auto order = static_cast<std::uint32_t>(h * 32);
+        if (could_keep(from[h].cost, order)) offer(extend(h, 0, 0, from[h].cost, order));
       }
     }
     active_frames_.push_back(t);

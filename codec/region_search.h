@@ -201,6 +201,7 @@ class PacketSearch {
     std::uint64_t err_velocity = 0;
     std::int64_t predicted = 0;  // the prediction of rep in this frame
     std::uint32_t parent = 0;    // index in the previous active frame's paths
+    std::uint32_t order = 0;     // among the candidates of its frame (ties: the first)
   };
   // rep_velocity() of a path.
   static std::int64_t rep_velocity_of(const Path& path) {
@@ -225,8 +226,8 @@ class PacketSearch {
   static constexpr std::int64_t kDeltaTable = 64;
   std::vector<std::vector<std::uint32_t>> pattern_cost_;
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
-  std::vector<std::uint32_t> delta_floor_;  // int_cost_floor_q8 of rep_delta
-  std::vector<std::vector<int>> rep_j_;     // [region][pattern]: the rep FAP's j, or -1
+  std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
+  std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
 };
 
 }  // namespace fapx::codec
