@@ -681,10 +681,11 @@ namespace {
 
 // The decayed error sum of the rep_level velocity (spec/bitstream.md, "Velocity"), as
 // advance_state() keeps it: the packet search follows the prediction along every path.
-inline void track_rep_error(std::uint64_t& sum, std::int64_t error) {
+// The sum stays below 4 x 2^20, so 32 bits hold it exactly.
+inline void track_rep_error(std::uint32_t& sum, std::int64_t error) {
   const std::uint64_t magnitude =
       error < 0 ? 0 - static_cast<std::uint64_t>(error) : static_cast<std::uint64_t>(error);
-  sum = sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20);
+  sum = static_cast<std::uint32_t>(sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20));
 }
 
 }  // namespace
@@ -884,21 +885,32 @@ void PacketSearch::solve_region(std::size_t k) {
     auto could_keep = [&](double cost, std::uint32_t order) {
       return kept.size() < beam_ || before(cost, order, kept.back());
     };
+    // next (could_keep holds) replaces its state's kept path when it comes before it, else
+    // takes its place in order, the worst of a full beam dropped: the paths after it move
+    // down by one, up to the replaced or dropped one.
     auto offer = [&](const Path& next) {
+      std::size_t end = kept.size();  // the slot freed: the replaced path's, or a new one
       for (std::size_t q = 0; q < kept.size(); ++q) {
         const Path& other = kept[q];
         if (other.rep != next.rep || other.pattern != next.pattern ||
             other.last_change != next.last_change || other.have_change != next.have_change)
           continue;
         if (!before(next.cost, next.order, other)) return;
-        kept.erase(kept.begin() + static_cast<long>(q));
+        end = q;
         break;
       }
-      auto at = std::upper_bound(kept.begin(), kept.end(), next, [&](const Path& n, const Path& q) {
-        return before(n.cost, n.order, q);
-      });
-      kept.insert(at, next);
-      if (kept.size() > beam_) kept.pop_back();
+      if (end == kept.size()) {
+        if (kept.size() < beam_)
+          kept.emplace_back();
+        else
+          end = kept.size() - 1;
+      }
+      std::size_t at = end;
+      while (at > 0 && before(next.cost, next.order, kept[at - 1])) {
+        kept[at] = kept[at - 1];
+        --at;
+      }
+      kept[at] = next;
     };
     // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
     // its velocity state carried as advance_state() carries the coder's.

@@ -193,15 +193,15 @@ class PacketSearch {
   // prediction of the next frame needs (spec/bitstream.md, "Velocity").
   struct Path {
     double cost = 0;
-    int pattern = -1;  // -1: not active yet in the packet
     std::int64_t rep = 0;
     std::int64_t last_change = 0;
-    bool have_change = false;
-    std::uint64_t err_hold = 0;
-    std::uint64_t err_velocity = 0;
     std::int64_t predicted = 0;  // the prediction of rep in this frame
-    std::uint32_t parent = 0;    // index in the previous active frame's paths
-    std::uint32_t order = 0;     // among the candidates of its frame (ties: the first)
+    std::uint32_t err_hold = 0;  // decayed sums, below 2^22
+    std::uint32_t err_velocity = 0;
+    int pattern = -1;          // -1: not active yet in the packet
+    std::uint32_t parent = 0;  // index in the previous active frame's paths
+    std::uint32_t order = 0;   // among the candidates of its frame (ties: the first)
+    bool have_change = false;
   };
   // rep_velocity() of a path.
   static std::int64_t rep_velocity_of(const Path& path) {
