@@ -812,6 +812,7 @@ void PacketSearch::solve_region(std::size_t k) {
     const bool intra = t == 0;
     // No rep_level costs less than this (intra: no floor kept).
     const std::uint32_t rep_floor = intra ? 0 : delta_floor_[k];
+    const std::uint32_t* pattern_costs = pattern_cost_[k].data();
 
     std::size_t count = 0;
     double sum_y2 = 0;
@@ -882,8 +883,11 @@ void PacketSearch::solve_region(std::size_t k) {
       return cost < q.cost || (cost == q.cost && order < q.order);
     };
     // Whether a candidate of price cost (or of a bound of it) could be kept.
+    // The worst kept path's price and number once the beam is full (until then +inf).
+    double worst_cost = std::numeric_limits<double>::infinity();
+    std::uint32_t worst_order = UINT32_MAX;
     auto could_keep = [&](double cost, std::uint32_t order) {
-      return kept.size() < beam_ || before(cost, order, kept.back());
+      return cost < worst_cost || (cost == worst_cost && order < worst_order);
     };
     // next (could_keep holds) replaces its state's kept path when it comes before it, else
     // takes its place in order, the worst of a full beam dropped: the paths after it move
@@ -911,6 +915,10 @@ void PacketSearch::solve_region(std::size_t k) {
         --at;
       }
       kept[at] = next;
+      if (kept.size() == beam_) {
+        worst_cost = kept.back().cost;
+        worst_order = kept.back().order;
+      }
     };
     // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
     // its velocity state carried as advance_state() carries the coder's.
@@ -946,7 +954,7 @@ void PacketSearch::solve_region(std::size_t k) {
       const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
       const auto pu = static_cast<std::size_t>(p);
       const std::uint32_t pattern_cost =
-          pattern_cost_[k][static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
+          pattern_costs[static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
       const double base = path.cost + pattern_cost;
       if (!could_keep(base + rep_floor, order0)) return;
       const std::int64_t predicted = path.rep + rep_velocity_of(path);
