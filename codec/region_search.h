@@ -9,6 +9,7 @@
 #include <array>
 #include <bitset>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "codec/frame_syntax.h"
@@ -167,6 +168,7 @@ class PacketSearch {
  public:
   // patterns_only_lambda as for RegionSearch; beam: paths kept per region and frame.
   PacketSearch(const CodingParams& params, double patterns_only_lambda, std::size_t beam);
+  ~PacketSearch();
 
   void clear() { frames_ = 0; }
   // The frames of the packet, in order.
@@ -191,24 +193,31 @@ class PacketSearch {
   // prediction of the next frame needs (spec/bitstream.md, "Velocity").
   struct Path {
     double cost = 0;
-    int pattern = -1;  // -1: not active yet in the packet
     std::int64_t rep = 0;
     std::int64_t last_change = 0;
-    bool have_change = false;
-    std::uint64_t err_hold = 0;
-    std::uint64_t err_velocity = 0;
     std::int64_t predicted = 0;  // the prediction of rep in this frame
-    std::uint32_t parent = 0;    // index in the previous active frame's paths
+    std::uint32_t err_hold = 0;  // decayed sums, below 2^22
+    std::uint32_t err_velocity = 0;
+    int pattern = -1;          // -1: not active yet in the packet
+    std::uint32_t parent = 0;  // index in the previous active frame's paths
+    std::uint32_t order = 0;   // among the candidates of its frame (ties: the first)
+    bool have_change = false;
   };
   // rep_velocity() of a path.
   static std::int64_t rep_velocity_of(const Path& path) {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
   }
   void solve_region(std::size_t k);
+  class DistortionCache;
 
   const CodingParams* params_;
   double lambda_q8_;
   std::size_t beam_;
+  // Reused from region to region and packet to packet (no allocation once warm).
+  std::vector<Path> start_;  // the one empty path before the first frame
+  std::unique_ptr<DistortionCache> cache_;
+  std::vector<std::size_t> active_frames_;
+  std::vector<double> gathered_ratio_;
   std::vector<FrameRecord> frame_;
   std::size_t frames_ = 0;
   std::vector<std::vector<Path>> paths_;  // per active frame of the region being solved
@@ -217,6 +226,8 @@ class PacketSearch {
   static constexpr std::int64_t kDeltaTable = 64;
   std::vector<std::vector<std::uint32_t>> pattern_cost_;
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
+  std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
+  std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
 };
 
 }  // namespace fapx::codec
