@@ -274,8 +274,11 @@ StreamEncoder::StreamEncoder(const TrackInfo& track, const Codebook& codebook,
     throw Error("encode: --intra must be 1.." + std::to_string(wire::kMaxFramesPerPacket));
   h.intra_period = static_cast<std::uint32_t>(std::min<long>(period, wire::kMaxFramesPerPacket));
   if (!(options.patterns_only_lambda >= 0 && options.patterns_only_lambda <= 1e3))
-    throw Error("encode: --lambda must be a number in [0, 1000] (bits per squared FAPU), got " +
+    throw Error("encode: --lambda must be a number in [0, 1000] (bits per FAPU of error), got " +
                 std::to_string(options.patterns_only_lambda));
+  if (options.packet_search_beam < 0 || options.packet_search_beam > 64)
+    throw Error("encode: --packet-beam must be 0..64, got " +
+                std::to_string(options.packet_search_beam));
   if (options.patterns_only) h.flags |= wire::kFlagPatternsOnly;
   if (options.embed_codebook) {
     h.flags |= wire::kFlagCodebookEmbedded;

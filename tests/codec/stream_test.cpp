@@ -449,6 +449,12 @@ TEST(Stream, RejectsWhatCannotBeCoded) {
   EncodeOptions bad;
   bad.max_error = -1;
   EXPECT_THROW(StreamEncoder(TrackInfo{}, codebook, bad), Error);
+  for (int beam : {-1, 65}) {
+    EncodeOptions bad_beam = quant(1);
+    bad_beam.patterns_only = true;
+    bad_beam.packet_search_beam = beam;
+    EXPECT_THROW(StreamEncoder(TrackInfo{}, codebook, bad_beam), Error) << beam;
+  }
   EXPECT_THROW(StreamEncoder(TrackInfo{"2.1", "x", 0}, codebook, quant(1)), Error);
   StreamEncoder encoder(TrackInfo{}, codebook, quant(1));
   FapFrame frame;
