@@ -142,6 +142,12 @@ struct ColumnMin {
   }
 };
 
+// The strided column entries (one cache line, often one page, each) are the cost of the
+// chain steps and the merge update: requesting them this many entries ahead keeps several
+// misses in flight, which the loops' data-dependent branches would otherwise serialise.
+constexpr std::size_t kAhead = 16;
+inline void prefetch_for_writing(const double* p) { __builtin_prefetch(p, 1); }
+
 struct Nearest {
   double value = std::numeric_limits<double>::infinity();
   std::size_t index = 0;
@@ -244,8 +250,11 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       const std::size_t after = active.size() - x_at - 1;
       std::array<Nearest, 2> row_part;
       for_positions(after, [&](std::size_t from, std::size_t to, int part) {
-        for (std::size_t a = x_at + 1 + from; a < x_at + 1 + to; ++a)
+        const std::size_t last = x_at + 1 + to;
+        for (std::size_t a = x_at + 1 + from; a < last; ++a) {
+          if (a + kAhead < last) __builtin_prefetch(&d[row + active[a + kAhead]]);
           row_part[static_cast<std::size_t>(part)].offer(d[row + active[a]], active[a]);
+        }
       });
       row_part[0].after(row_part[1]);
       ColumnMin& own = column[x];
@@ -253,9 +262,11 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       if (!own.exact && own.value < best && own.value <= row_part[0].value) {
         std::array<Nearest, 2> column_part;
         for_positions(x_at, [&](std::size_t from, std::size_t to, int part) {
-          for (std::size_t a = from; a < to; ++a)
+          for (std::size_t a = from; a < to; ++a) {
+            if (a + kAhead < to) __builtin_prefetch(&d[condensed_index(n, active[a + kAhead], x)]);
             column_part[static_cast<std::size_t>(part)].offer(d[condensed_index(n, active[a], x)],
                                                               active[a]);
+          }
         });
         column_part[0].after(column_part[1]);
         own = {column_part[0].value, static_cast<std::uint32_t>(column_part[0].index), true};
@@ -308,6 +319,11 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       for (std::size_t a = from; a < std::min(to, mid_first); ++a) {
         const std::size_t k = active[a];
         if (k == lo) continue;
+        if (a + kAhead < mid_first) {
+          const std::size_t ahead = active[a + kAhead];
+          prefetch_for_writing(&d[condensed_index(n, ahead, y)]);
+          prefetch_for_writing(&d[condensed_index(n, ahead, x)]);
+        }
         double& dyk = d[condensed_index(n, k, y)];
         dyk = merged(d[condensed_index(n, k, x)], dyk);
         own_y.offer(dyk, k);
@@ -315,6 +331,11 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       }
       for (std::size_t a = std::max(from, mid_first); a < std::min(to, mid_last); ++a) {
         const std::size_t k = active[a];
+        if (a + kAhead < mid_last) {
+          const std::size_t ahead = active[a + kAhead];
+          prefetch_for_writing(&d[condensed_index(n, ahead, hi)]);
+          prefetch_for_writing(&d[row_lo + ahead]);
+        }
         double& in_row = d[row_lo + k];                    // entry (lo, k)
         double& in_column = d[condensed_index(n, k, hi)];  // entry (k, hi)
         if (y == lo) {
@@ -328,6 +349,11 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       }
       for (std::size_t a = std::max(from, mid_last); a < to; ++a) {
         const std::size_t k = active[a];
+        if (a + kAhead < to) {
+          const std::size_t ahead = active[a + kAhead];
+          prefetch_for_writing(&d[row_y + ahead]);
+          prefetch_for_writing(&d[row_x + ahead]);
+        }
         if (k == hi) continue;
         double& dyk = d[row_y + k];
         dyk = merged(d[row_x + k], dyk);
