@@ -111,34 +111,98 @@ void relabel(std::vector<Merge>& merges, std::size_t n) {
 
 namespace {
 
-// What is known of the part of column x above the diagonal, min over active j < x of
-// d(j, x): exactly (value and first row holding it), or only a lower bound. Reading the
-// column is strided (one cache line per entry), so a chain step reads it only when the
-// bound does not already rule the column out.
+// What is known of the part of column x above the diagonal (the active rows j < x): all
+// its entries below `bound`, sorted by (value, row), and that every other entry is >= bound.
+// The first listed entry, if any, is the column's minimum at its first row; with none
+// listed, bound is only a lower bound. Reading the column is strided (one cache line per
+// entry), so a chain step reads it only when the bound does not already rule it out; and
+// keeping the few smallest entries, not only the minimum, lets a known minimum outlive the
+// merge of its row, which would otherwise call for a scan.
 struct ColumnMin {
-  double value = std::numeric_limits<double>::infinity();
-  std::uint32_t row = 0;
-  bool exact = true;
+  static constexpr int kKept = 4;
+  std::array<std::uint32_t, kKept + 1> row;  // one more while an insertion is being trimmed
+  int count = 0;
+  double bound = std::numeric_limits<double>::infinity();
+  // As a collector: the largest value held once kKept + 1 are held (below, none is refused).
+  double refuse_above = std::numeric_limits<double>::infinity();
+  std::array<double, kKept + 1> value;
 
-  // Entry at row y became m (and row x, if removed_x, left the column).
-  void update(bool removed_x, std::size_t x, std::size_t y, double m) {
-    if (!exact) {
-      if (m < value) *this = {m, static_cast<std::uint32_t>(y), true};  // the others are >= bound
-      return;
-    }
-    if ((removed_x && row == x) || row == y) {
-      // The minimum's own entry left or changed: the others are still >= value.
-      if (m < value || (row == y && m == value)) {
-        *this = {m, static_cast<std::uint32_t>(y), true};
-      } else {
-        exact = false;
+  bool exact() const { return count > 0; }
+  double least() const { return count > 0 ? value[0] : bound; }
+
+  void remove(std::size_t r) {
+    for (int i = 0; i < count; ++i) {
+      if (row[static_cast<std::size_t>(i)] == r) {
+        for (int k = i + 1; k < count; ++k) {
+          value[static_cast<std::size_t>(k - 1)] = value[static_cast<std::size_t>(k)];
+          row[static_cast<std::size_t>(k - 1)] = row[static_cast<std::size_t>(k)];
+        }
+        --count;
+        return;
       }
-    } else if (m < value || (m == value && y < row)) {
-      *this = {m, static_cast<std::uint32_t>(y), true};
     }
   }
-  void remove(std::size_t x) {
-    if (exact && row == x) exact = false;
+  // The entry at row r (not listed) is m.
+  void insert(double m, std::size_t r) {
+    int at = count;
+    while (at > 0 && (m < value[static_cast<std::size_t>(at - 1)] ||
+                      (m == value[static_cast<std::size_t>(at - 1)] &&
+                       r < row[static_cast<std::size_t>(at - 1)]))) {
+      value[static_cast<std::size_t>(at)] = value[static_cast<std::size_t>(at - 1)];
+      row[static_cast<std::size_t>(at)] = row[static_cast<std::size_t>(at - 1)];
+      --at;
+    }
+    value[static_cast<std::size_t>(at)] = m;
+    row[static_cast<std::size_t>(at)] = static_cast<std::uint32_t>(r);
+    ++count;
+  }
+  // Over capacity: the largest value becomes the bound, and its entries leave the list.
+  void trim() {
+    if (count <= kKept) return;
+    bound = value[kKept];
+    while (count > 0 && value[static_cast<std::size_t>(count - 1)] == bound) --count;
+  }
+  bool lists(std::size_t r) const {
+    bool found = false;
+    for (int i = 0; i < count; ++i) found |= row[static_cast<std::size_t>(i)] == r;
+    return found;
+  }
+  // Entry at row r became m.
+  void set(std::size_t r, double m) {
+    if (!(m < bound) && !lists(r)) return;  // the common case: nothing known changes
+    remove(r);
+    if (m < bound) {
+      insert(m, r);
+      trim();
+    }
+  }
+  // Row x left the column and the entry at row y became m.
+  void merge_rows(std::size_t x, std::size_t y, double m) {
+    if (!(m < bound) && !lists(x) && !lists(y)) return;
+    remove(x);
+    set(y, m);
+  }
+
+  // As a collector of a whole column (starting empty, bound infinite): offer every entry,
+  // in any order, then finish().
+  void offer(double m, std::size_t r) {
+    if (m > refuse_above) return;
+    if (count == kKept + 1) {
+      if (m == refuse_above && r > row[kKept]) return;
+      --count;  // the last entry is no longer among the kKept + 1 smallest
+    }
+    insert(m, r);
+    if (count == kKept + 1) refuse_above = value[kKept];
+  }
+  void offer_all(const ColumnMin& other) {
+    for (int i = 0; i < other.count; ++i)
+      offer(other.value[static_cast<std::size_t>(i)], other.row[static_cast<std::size_t>(i)]);
+  }
+  // The kKept + 1 smallest are held: those below the largest of them are all the entries
+  // below it (no other entry is smaller than any held one).
+  void finish() {
+    trim();
+    refuse_above = std::numeric_limits<double>::infinity();
   }
 };
 
@@ -206,15 +270,14 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
     }
   };
 
-  // Exact column minima to start with: one contiguous pass over the rows.
+  // The smallest entries of every column to start with: one contiguous pass over the rows.
   std::vector<ColumnMin> column(n);
   {
     auto columns = [&](std::size_t from, std::size_t to, int) {
       for (std::size_t i = 0; i + 1 < to; ++i) {
         const double* entries = d.data() + row_offset(i);
         for (std::size_t j = std::max(i + 1, from); j < to; ++j) {
-          if (entries[j] < column[j].value)
-            column[j] = {entries[j], static_cast<std::uint32_t>(i), true};
+          column[j].offer(entries[j], i);
         }
       }
     };
@@ -227,6 +290,7 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       threads->run(job);
     }
   }
+  for (ColumnMin& c : column) c.finish();
 
   while (merges.size() < n - 1) {
     if (chain.empty()) chain.push_back(active.front());
@@ -259,8 +323,8 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       row_part[0].after(row_part[1]);
       ColumnMin& own = column[x];
       // The column can win only with an entry < best and <= the row part's minimum.
-      if (!own.exact && own.value < best && own.value <= row_part[0].value) {
-        std::array<Nearest, 2> column_part;
+      if (!own.exact() && own.least() < best && own.least() <= row_part[0].value) {
+        std::array<ColumnMin, 2> column_part;
         for_positions(x_at, [&](std::size_t from, std::size_t to, int part) {
           for (std::size_t a = from; a < to; ++a) {
             if (a + kAhead < to) __builtin_prefetch(&d[condensed_index(n, active[a + kAhead], x)]);
@@ -268,13 +332,14 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
                                                               active[a]);
           }
         });
-        column_part[0].after(column_part[1]);
-        own = {column_part[0].value, static_cast<std::uint32_t>(column_part[0].index), true};
+        column_part[0].offer_all(column_part[1]);
+        column_part[0].finish();
+        own = column_part[0];
       }
-      if (own.exact && own.value <= row_part[0].value) {
-        if (own.value < best) {
-          best = own.value;
-          y = own.row;
+      if (own.exact() && own.least() <= row_part[0].value) {
+        if (own.least() < best) {
+          best = own.least();
+          y = own.row[0];
         }
       } else if (row_part[0].value < best) {
         best = row_part[0].value;
@@ -313,9 +378,9 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
     };
     // Column y is rewritten whole (its entries j < y are all updated here): its minimum
     // comes out of the update exactly.
-    std::array<Nearest, 2> column_y;
+    std::array<ColumnMin, 2> column_y;
     for_positions(active.size(), [&](std::size_t from, std::size_t to, int part) {
-      Nearest& own_y = column_y[static_cast<std::size_t>(part)];
+      ColumnMin& own_y = column_y[static_cast<std::size_t>(part)];
       for (std::size_t a = from; a < std::min(to, mid_first); ++a) {
         const std::size_t k = active[a];
         if (k == lo) continue;
@@ -340,7 +405,7 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
         double& in_column = d[condensed_index(n, k, hi)];  // entry (k, hi)
         if (y == lo) {
           in_row = merged(in_column, in_row);
-          column[k].update(false, x, y, in_row);
+          column[k].set(y, in_row);
         } else {
           in_column = merged(in_row, in_column);
           own_y.offer(in_column, k);
@@ -357,11 +422,12 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
         if (k == hi) continue;
         double& dyk = d[row_y + k];
         dyk = merged(d[row_x + k], dyk);
-        column[k].update(true, x, y, dyk);
+        column[k].merge_rows(x, y, dyk);
       }
     });
-    column_y[0].after(column_y[1]);
-    column[y] = {column_y[0].value, static_cast<std::uint32_t>(column_y[0].index), true};
+    column_y[0].offer_all(column_y[1]);
+    column_y[0].finish();
+    column[y] = column_y[0];
     if (progress && (merges.size() % 1024 == 0 || merges.size() == n - 1)) {
       (*progress)(merges.size());
     }
