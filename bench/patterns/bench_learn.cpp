@@ -47,6 +47,20 @@ SampleMatrix make_samples(long n) {
   return x;
 }
 
+// Megabytes of this process's memory in transparent huge pages now (AnonHugePages of
+// /proc/self/smaps_rollup; -1 where it cannot be read). The kernel grants them or not
+// depending on the memory's fragmentation, and the strided reads of the linkage are much
+// slower without them, so each figure says which case it is.
+double huge_page_megabytes() {
+  std::ifstream smaps("/proc/self/smaps_rollup");
+  std::string key;
+  double kilobytes = 0;
+  while (smaps >> key) {
+    if (key == "AnonHugePages:" && smaps >> kilobytes) return kilobytes / 1024.0;
+  }
+  return -1;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -70,6 +84,7 @@ void run(long n) {
   double c = cpu_seconds();
   fapx::CondensedDistances d = fapx::condensed_distances(x);
   const double t_distances = seconds_since(t);
+  const double huge_pages = huge_page_megabytes();
   const double c_distances = cpu_seconds() - c;
   c = cpu_seconds();
 
@@ -102,10 +117,10 @@ void run(long n) {
   std::printf(
       "%6ld samples x 8 FAPs: %6.2f s wall, %6.2f s CPU; wall/CPU s: distances %.2f/%.2f, "
       "UPGMA %.2f/%.2f, cuts+silhouettes %.2f/%.2f; peak RSS %.0f MB (distance matrix "
-      "%.0f MB); best silhouette %.3f; load average %.1f\n",
+      "%.0f MB, %.0f MB of it in huge pages); best silhouette %.3f; load average %.1f\n",
       n, wall, cpu, t_distances, c_distances, t_linkage, c_linkage, t_silhouette, c_silhouette,
       static_cast<double>(usage.ru_maxrss) / 1024.0,
-      static_cast<double>(n) * static_cast<double>(n - 1) / 2 * 8 / 1048576.0,
+      static_cast<double>(n) * static_cast<double>(n - 1) / 2 * 8 / 1048576.0, huge_pages,
       *std::max_element(s.begin(), s.end()), load[0]);
   std::fflush(stdout);
 }
