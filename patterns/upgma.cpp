@@ -120,12 +120,12 @@ namespace {
 // merge of its row, which would otherwise call for a scan.
 struct ColumnMin {
   static constexpr int kKept = 4;
-  std::array<std::uint32_t, kKept + 1> row;  // one more while an insertion is being trimmed
+  std::array<std::uint32_t, kKept + 1> row{};  // one more while an insertion is being trimmed
   int count = 0;
   double bound = std::numeric_limits<double>::infinity();
   // As a collector: the largest value held once kKept + 1 are held (below, none is refused).
   double refuse_above = std::numeric_limits<double>::infinity();
-  std::array<double, kKept + 1> value;
+  std::array<double, kKept + 1> value{};
 
   bool exact() const { return count > 0; }
   double least() const { return count > 0 ? value[0] : bound; }
@@ -322,8 +322,12 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
       });
       row_part[0].after(row_part[1]);
       ColumnMin& own = column[x];
+      // The column's minimum and its first row, when known.
+      bool column_known = own.exact();
+      double column_value = own.least();
+      std::size_t column_row = own.row[0];
       // The column can win only with an entry < best and <= the row part's minimum.
-      if (!own.exact() && own.least() < best && own.least() <= row_part[0].value) {
+      if (!column_known && column_value < best && column_value <= row_part[0].value) {
         std::array<ColumnMin, 2> column_part;
         for_positions(x_at, [&](std::size_t from, std::size_t to, int part) {
           for (std::size_t a = from; a < to; ++a) {
@@ -333,13 +337,19 @@ std::vector<Merge> upgma_linkage(CondensedDistances&& d, std::size_t n,
           }
         });
         column_part[0].offer_all(column_part[1]);
+        // Before finish(): when the 5 smallest are equal, the list keeps none of them, but
+        // the first is the minimum at its first row all the same.
+        column_known = true;
+        column_value = column_part[0].count > 0 ? column_part[0].value[0]
+                                                : std::numeric_limits<double>::infinity();
+        column_row = column_part[0].row[0];
         column_part[0].finish();
         own = column_part[0];
       }
-      if (own.exact() && own.least() <= row_part[0].value) {
-        if (own.least() < best) {
-          best = own.least();
-          y = own.row[0];
+      if (column_known && column_value <= row_part[0].value) {
+        if (column_value < best) {
+          best = column_value;
+          y = column_row;
         }
       } else if (row_part[0].value < best) {
         best = row_part[0].value;

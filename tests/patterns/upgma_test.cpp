@@ -2,8 +2,10 @@
 // UPGMA that applies Eq. 2 literally (mean of all pairwise sample distances).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 
 #include "patterns/upgma.h"
@@ -169,6 +171,119 @@ TEST(Upgma, AgreesWithNaiveReferenceOnRandomData) {
     // forced here from the first merge: the same dendrogram.
     const auto n = static_cast<std::size_t>(c.samples);
     expect_same_dendrogram(upgma_linkage(condensed_distances(x), n, nullptr, 2), naive);
+  }
+}
+
+// The nearest-neighbour chain of spec/patterns.md with none of upgma_linkage's shortcuts:
+// a full square matrix, every step scanning all active clusters in increasing order. Same
+// rules (lowest active cluster starts the chain; ties keep the element below x, else the
+// lowest j; the merged cluster takes y's slot) and the same update arithmetic, so its
+// merge list must equal upgma_linkage's bit for bit, ties included.
+std::vector<Merge> plain_chain(const SampleMatrix& x) {
+  const auto n = static_cast<std::size_t>(x.rows());
+  std::vector<double> d(n * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      // The same sum and rounding as condensed_distances (FAP by FAP, then the root).
+      double sum = 0;
+      for (Eigen::Index k = 0; k < x.cols(); ++k) {
+        const double diff = x(static_cast<Eigen::Index>(std::max(i, j)), k) -
+                            x(static_cast<Eigen::Index>(std::min(i, j)), k);
+        sum += diff * diff;
+      }
+      d[i * n + j] = std::sqrt(sum);
+    }
+  }
+  std::vector<std::int64_t> size(n, 1);
+  std::vector<std::size_t> chain;
+  std::vector<Merge> merges;
+  while (merges.size() + 1 < n) {
+    if (chain.empty()) {
+      std::size_t first = 0;
+      while (size[first] == 0) ++first;
+      chain.push_back(first);
+    }
+    std::size_t top = 0;
+    std::size_t nearest = 0;
+    double best = 0;
+    while (true) {
+      top = chain.back();
+      best = std::numeric_limits<double>::infinity();
+      nearest = n;
+      if (chain.size() >= 2) {
+        nearest = chain[chain.size() - 2];
+        best = d[top * n + nearest];
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j != top && size[j] > 0 && d[top * n + j] < best) {
+          best = d[top * n + j];
+          nearest = j;
+        }
+      }
+      if (chain.size() >= 2 && nearest == chain[chain.size() - 2]) break;
+      chain.push_back(nearest);
+    }
+    chain.resize(chain.size() - 2);
+    const double nx = static_cast<double>(size[top]);
+    const double ny = static_cast<double>(size[nearest]);
+    merges.push_back({static_cast<std::int64_t>(std::min(top, nearest)),
+                      static_cast<std::int64_t>(std::max(top, nearest)), best,
+                      size[top] + size[nearest]});
+    size[nearest] += size[top];
+    size[top] = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (size[k] == 0 || k == nearest) continue;
+      const double merged =
+          std::max(best, (nx * d[top * n + k] + ny * d[nearest * n + k]) / (nx + ny));
+      d[nearest * n + k] = d[k * n + nearest] = merged;
+    }
+  }
+  std::stable_sort(merges.begin(), merges.end(),
+                   [](const Merge& p, const Merge& q) { return p.height < q.height; });
+  // SciPy's labels: union-find over the sorted merges.
+  std::vector<std::int64_t> parent(2 * n - 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<std::int64_t> cluster_size(2 * n - 1, 1);
+  auto root = [&](std::int64_t v) {
+    while (parent[static_cast<std::size_t>(v)] != v) v = parent[static_cast<std::size_t>(v)];
+    return v;
+  };
+  for (std::size_t k = 0; k < merges.size(); ++k) {
+    const std::int64_t ra = root(merges[k].a);
+    const std::int64_t rb = root(merges[k].b);
+    const auto id = static_cast<std::int64_t>(n + k);
+    merges[k].a = std::min(ra, rb);
+    merges[k].b = std::max(ra, rb);
+    merges[k].size =
+        cluster_size[static_cast<std::size_t>(ra)] + cluster_size[static_cast<std::size_t>(rb)];
+    cluster_size[static_cast<std::size_t>(id)] = merges[k].size;
+    parent[static_cast<std::size_t>(ra)] = parent[static_cast<std::size_t>(rb)] = id;
+  }
+  return merges;
+}
+
+// The column lists and bounds only skip reads whose result is known: on data full of equal
+// distances (points of a small integer grid, many duplicates) and on continuous data, one
+// thread and two give exactly the plain chain's merge list.
+TEST(Upgma, ShortcutsGiveThePlainChainsMergesBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> grid(0, 6);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  SampleMatrix ties(400, 2);
+  SampleMatrix continuous(400, 3);
+  for (Eigen::Index i = 0; i < 400; ++i) {
+    ties.row(i) << grid(rng), grid(rng);
+    continuous.row(i) << noise(rng), noise(rng), 5.0 * noise(rng);
+  }
+  for (const SampleMatrix* x : {&ties, &continuous}) {
+    const std::vector<Merge> plain = plain_chain(*x);
+    for (const std::size_t two_threads_from : {SIZE_MAX, std::size_t{2}}) {
+      const std::vector<Merge> fast =
+          upgma_linkage(condensed_distances(*x), 400, nullptr, two_threads_from);
+      ASSERT_EQ(fast.size(), plain.size());
+      for (std::size_t k = 0; k < fast.size(); ++k)
+        ASSERT_EQ(fast[k], plain[k]) << "merge " << k << (x == &ties ? ", ties" : "");
+    }
   }
 }
 
