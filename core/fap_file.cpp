@@ -313,17 +313,19 @@ FapReadResult read_all(FapReader& reader) {
   track.version = reader.header().version;
   track.name = reader.header().name;
   track.fps = reader.header().fps;
-  if (reader.header().declared_frames > 0 && reader.header().declared_frames < 10'000'000) {
-    track.frames.reserve(static_cast<size_t>(reader.header().declared_frames));
+  // The header's count is a hint, and may lie: the reservation is bounded by the text's
+  // size when it is in memory (a mask line alone is 68 digits, 67 separators and an end of
+  // line), else by a few MB; the vector grows past it as usual. One more than declared:
+  // the last frame is parsed into a new element that the end of the text then drops.
+  const std::string_view text = reader.impl_->text;
+  const size_t most_frames = text.empty() ? size_t{1} << 14 : text.size() / 136 + 1;
+  if (reader.header().declared_frames > 0) {
+    track.frames.reserve(
+        std::min(static_cast<size_t>(reader.header().declared_frames) + 1, most_frames));
     // Tens of MB filled once: page faults were a third of the read in 4 KiB pages.
     advise_huge_pages(track.frames.data(), track.frames.capacity() * sizeof(FapFrame));
-    // Text in memory bounds the frames (a mask line alone is 68 digits, 67 separators and
-    // an end of line), so a header that overstates its count cannot make us map gigabytes.
-    const std::string_view text = reader.impl_->text;
-    if (!text.empty()) {
-      const size_t most_frames = std::min(track.frames.capacity(), text.size() / 136 + 1);
-      populate_for_writing(track.frames.data(), most_frames * sizeof(FapFrame));
-    }
+    if (!text.empty())
+      populate_for_writing(track.frames.data(), track.frames.capacity() * sizeof(FapFrame));
   }
   bool sequential = true;
   long number = 0;

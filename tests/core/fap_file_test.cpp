@@ -2,6 +2,8 @@
 // and exact round trips through the writer.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -135,6 +137,25 @@ TEST(FapReader, HeaderCountDisagreesBodyWins) {
   EXPECT_EQ(r.warnings[0],
             "t.fap: warning: header declares 5 frames, the body has 1; using "
             "the body");
+}
+
+// A header that overstates its count must not make the reader reserve memory for it: the
+// fuzzer found a 30-byte file declaring 9 million frames (5.5 GB of frames reserved).
+TEST(FapReader, OverstatedHeaderCountReservesOnlyWhatTheTextCanHold) {
+  const std::string text = "2.1 x 25 9999999\n" + mask_line({3}) + "\n0 1\n";
+  const auto streamed = read_text(text);
+  ASSERT_EQ(streamed.track.frames.size(), 1u);
+  EXPECT_LE(streamed.track.frames.capacity(), std::size_t{1} << 14);
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / "fapx_overstated_count_test.fap";
+  {
+    std::ofstream out(file, std::ios::binary);
+    out << text;
+  }
+  const auto mapped = read_fap_file(file);
+  std::filesystem::remove(file);
+  ASSERT_EQ(mapped.track.frames.size(), 1u);
+  EXPECT_LE(mapped.track.frames.capacity(), 2u);  // the text holds at most one frame
 }
 
 TEST(FapReader, NonSequentialFrameNumbersKept) {
