@@ -94,42 +94,61 @@ double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
-         int repeats) {
+// The track coded at Q = 1 or patterns-only with the default codebook; *seconds gets the
+// encoder's thread CPU time.
+std::vector<std::uint8_t> encode_stream(const std::vector<fapx::FapFrame>& track,
+                                        bool patterns_only, double* seconds) {
   fapx::EncodeOptions options;
   options.quant = 1;
   options.patterns_only = patterns_only;
-  const fapx::Codebook& codebook = fapx::default_codebook();
-
   std::vector<std::uint8_t> stream;
   stream.reserve(track.size() * 64);
-  double start = cpu_seconds();
-  {
-    fapx::StreamEncoder encoder(fapx::TrackInfo{"2.1", "speed", 25}, codebook, options);
-    encoder.set_keep_frame_info(false);
-    for (std::size_t f = 0; f < track.size(); ++f)
-      encoder.push(track[f], static_cast<long>(f), stream);
-    encoder.finish(stream);
-  }
-  const double encode_s = cpu_seconds() - start;
+  const double start = cpu_seconds();
+  fapx::StreamEncoder encoder(fapx::TrackInfo{"2.1", "speed", 25}, fapx::default_codebook(),
+                              options);
+  encoder.set_keep_frame_info(false);
+  for (std::size_t f = 0; f < track.size(); ++f)
+    encoder.push(track[f], static_cast<long>(f), stream);
+  encoder.finish(stream);
+  *seconds = cpu_seconds() - start;
+  return stream;
+}
 
+struct DecodeTimes {
+  double fastest = 0;        // seconds, thread CPU time
+  double total = 0;          // over all runs
+  std::uint64_t frames = 0;  // decoded by the last run
+};
+
+// Decodes the stream `repeats` times; the frames go to a checksum the compiler must keep.
+DecodeTimes time_decoding(const std::vector<std::uint8_t>& stream, int repeats) {
+  DecodeTimes times;
   double checksum = 0;
-  std::uint64_t frames = 0;
-  double decode_s = 0;
   for (int r = 0; r < repeats; ++r) {
-    frames = 0;
-    start = cpu_seconds();
+    times.frames = 0;
+    const double start = cpu_seconds();
     fapx::StreamDecoder decoder(
         "speed", fapx::DecodeOptions{},
         [&](const fapx::FapFrame& frame, long, std::uint64_t, const fapx::FrameInfo&) {
           checksum += frame.value[2];
-          ++frames;
+          ++times.frames;
         });
     decoder.feed(stream);
     decoder.finish();
     const double s = cpu_seconds() - start;
-    if (r == 0 || s < decode_s) decode_s = s;
+    times.total += s;
+    if (r == 0 || s < times.fastest) times.fastest = s;
   }
+  if (checksum == 12345.678) std::printf("\n");  // keeps the sink from being optimised away
+  return times;
+}
+
+void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
+         int repeats) {
+  double encode_s = 0;
+  const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
+  const DecodeTimes decoded = time_decoding(stream, repeats);
+  const double decode_s = decoded.fastest;
   const double n = static_cast<double>(track.size());
   std::printf(
       "%-9s %-14s %8zu frames, %6.1f bits/frame: encode %9.0f frames/s (%s), decode %9.0f frames/s "
@@ -138,8 +157,7 @@ void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patter
       8.0 * static_cast<double>(stream.size()) / n, n / encode_s,
       n / encode_s >= 100000 ? "target met" : "BELOW 100,000", n / decode_s,
       n / decode_s >= 1000000 ? "target met" : "BELOW 1,000,000",
-      frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
-  if (checksum == 12345.678) std::printf("\n");  // keeps the sink from being optimised away
+      decoded.frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
 }
 
 // Decodes values coded round-robin over Coders range coders, one model per context;
@@ -227,44 +245,17 @@ void coder_bench() {
 // fastest run and the mean.
 void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
                  int repeats) {
-  fapx::EncodeOptions options;
-  options.quant = 1;
-  options.patterns_only = patterns_only;
-  std::vector<std::uint8_t> stream;
-  {
-    fapx::StreamEncoder encoder(fapx::TrackInfo{"2.1", "speed", 25}, fapx::default_codebook(),
-                                options);
-    encoder.set_keep_frame_info(false);
-    for (std::size_t f = 0; f < track.size(); ++f)
-      encoder.push(track[f], static_cast<long>(f), stream);
-    encoder.finish(stream);
-  }
-  double checksum = 0;
-  std::uint64_t frames = 0;
-  double best = 0;
-  double total = 0;
-  for (int r = 0; r < repeats; ++r) {
-    frames = 0;
-    const double start = cpu_seconds();
-    fapx::StreamDecoder decoder(
-        "speed", fapx::DecodeOptions{},
-        [&](const fapx::FapFrame& frame, long, std::uint64_t, const fapx::FrameInfo&) {
-          checksum += frame.value[2];
-          ++frames;
-        });
-    decoder.feed(stream);
-    decoder.finish();
-    const double s = cpu_seconds() - start;
-    total += s;
-    if (r == 0 || s < best) best = s;
-  }
+  double encode_s = 0;
+  const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
+  const DecodeTimes decoded = time_decoding(stream, repeats);
+  const double best = decoded.fastest;
+  const double total = decoded.total;
   const double n = static_cast<double>(track.size());
   std::printf(
       "%-9s %-14s %8zu frames, %6.1f bits/frame: decode %9.0f frames/s fastest, %9.0f mean%s\n",
       name, patterns_only ? "patterns-only" : "Q=1", track.size(),
       8.0 * static_cast<double>(stream.size()) / n, n / best, n * repeats / total,
-      frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
-  if (checksum == 12345.678) std::printf("\n");  // keeps the sink from being optimised away
+      decoded.frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
 }
 
 }  // namespace
