@@ -14,14 +14,20 @@ namespace fapx {
 
 inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 
-// Advises huge pages for the whole 2 MiB pages inside [data, data + bytes). Advice only:
-// the kernel may decline, and nothing else changes.
+// madvise(advice) over the whole pages of page_bytes inside [data, data + bytes). Advice
+// only: the kernel may decline (an old one may not know the advice), nothing else changes.
+inline void advise_whole_pages(void* data, std::size_t bytes, std::uintptr_t page_bytes,
+                               int advice) {
+  const auto first = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t begin = (first + page_bytes - 1) & ~(page_bytes - 1);
+  const std::uintptr_t end = (first + bytes) & ~(page_bytes - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, advice);
+}
+
+// Advises huge pages for the whole 2 MiB pages inside [data, data + bytes).
 inline void advise_huge_pages(void* data, std::size_t bytes) {
 #ifdef MADV_HUGEPAGE
-  const auto first = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t begin = (first + kHugePageBytes - 1) & ~(kHugePageBytes - 1);
-  const std::uintptr_t end = (first + bytes) & ~(kHugePageBytes - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  advise_whole_pages(data, bytes, kHugePageBytes, MADV_HUGEPAGE);
 #else
   (void)data;
   (void)bytes;
@@ -30,14 +36,10 @@ inline void advise_huge_pages(void* data, std::size_t bytes) {
 
 // Maps the whole pages inside [data, data + bytes) writable now, in one system call
 // (MADV_POPULATE_WRITE, Linux 5.14), instead of one fault per page at first touch. Only for
-// memory about to be written in full. Advice only: an older kernel refuses, nothing changes.
+// memory about to be written in full.
 inline void populate_for_writing(void* data, std::size_t bytes) {
 #ifdef MADV_POPULATE_WRITE
-  constexpr std::uintptr_t kPage = 4096;
-  const auto first = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t begin = (first + kPage - 1) & ~(kPage - 1);
-  const std::uintptr_t end = (first + bytes) & ~(kPage - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  advise_whole_pages(data, bytes, 4096, MADV_POPULATE_WRITE);
 #else
   (void)data;
   (void)bytes;
