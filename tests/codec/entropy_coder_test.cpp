@@ -146,44 +146,6 @@ TEST(BitModel, UpdateFollowsTheSpecRule) {
   EXPECT_LE(zeros.p0, kProbOne - 3);
 }
 
-// round_level without a branch on the sign against the spec's formula (section 1).
-TEST(RoundLevel, MatchesTheSpecFormula) {
-  auto spec_round = [](double x) {
-    return x >= 0 ? static_cast<std::int64_t>(std::trunc(x + 0.5))
-                  : -static_cast<std::int64_t>(std::trunc(0.5 - x));
-  };
-  std::vector<double> xs = {0.0,
-                            -0.0,
-                            0.5,
-                            -0.5,
-                            1.5,
-                            -1.5,
-                            2.5,
-                            -2.5,
-                            0.49999999999999994,
-                            -0.49999999999999994,
-                            1e12 + 0.5,
-                            -1e12 - 0.5};
-  std::mt19937 rng(8);
-  std::uniform_real_distribution<double> wide(-1e6, 1e6);
-  std::uniform_int_distribution<int> halves(-4000, 4000);
-  for (int i = 0; i < 20000; ++i) {
-    xs.push_back(wide(rng));
-    xs.push_back(halves(rng) * 0.5);
-  }
-  for (double x : xs) {
-    std::int64_t out = 0;
-    ASSERT_TRUE(round_level(x, out)) << x;
-    ASSERT_EQ(out, spec_round(x)) << x;
-  }
-  std::int64_t out = 0;
-  EXPECT_FALSE(round_level(static_cast<double>(wire::kMaxLevel), out));
-  EXPECT_FALSE(round_level(-static_cast<double>(wire::kMaxLevel), out));
-  EXPECT_FALSE(round_level(std::nan(""), out));
-  EXPECT_TRUE(round_level(static_cast<double>(wire::kMaxLevel) - 1, out));
-  EXPECT_EQ(out, wire::kMaxLevel - 1);
-}
-
 TEST(BitModel, PriorsFromCounts) {
   const BitModel strong = model_from_counts(990, 10);
   EXPECT_GT(strong.p0, 0.97 * kProbOne);

@@ -358,6 +358,7 @@ TEST(Reconstruct, RoundIsHalfAwayFromZeroAsTheSpecWritesIt) {
   std::mt19937 rng(9);
   for (int n = 0; n < 100000; ++n)
     xs.push_back(std::uniform_real_distribution<double>(-1e6, 1e6)(rng) / (1 << (rng() % 20)));
+  for (int half = -4000; half <= 4000; ++half) xs.push_back(half * 0.5);  // every tie near 0
   for (double x : xs) {
     std::int64_t expected = 0;
     ASSERT_TRUE(spec_round(x, expected)) << x;
@@ -370,6 +371,8 @@ TEST(Reconstruct, RoundIsHalfAwayFromZeroAsTheSpecWritesIt) {
   EXPECT_FALSE(round_level(static_cast<double>(wire::kMaxLevel), out));
   EXPECT_FALSE(round_level(-static_cast<double>(wire::kMaxLevel), out));
   EXPECT_FALSE(round_level(std::nan(""), out));
+  EXPECT_TRUE(round_level(static_cast<double>(wire::kMaxLevel) - 1, out));
+  EXPECT_EQ(out, wire::kMaxLevel - 1);
 }
 
 }  // namespace
