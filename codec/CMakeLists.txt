@@ -5,6 +5,7 @@ add_library(fapx_codec STATIC
   encoder.cpp
   frame_syntax.cpp
   range_coder.cpp
+  packet_search.cpp
   region_search.cpp
   stream_format.cpp
   stream_report.cpp)

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "codec/frame_syntax.h"
+#include "codec/packet_search.h"
 #include "codec/region_search.h"
 #include "codec/stream_format.h"
 #include "codec/wire.h"

@@ -9,7 +9,6 @@
 #include <array>
 #include <bitset>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "codec/frame_syntax.h"
@@ -154,80 +153,6 @@ class RegionSearch {
   // Residual buffers: the one being priced and the cheapest so far.
   std::array<std::int64_t, kFapCount> work_{};
   std::array<std::int64_t, kFapCount> best_{};
-};
-
-// Patterns only: the (pattern, rep_level) of every region over all the frames of a packet
-// at once, a beam search along each region's frames, instead of frame by frame. A packet
-// is written when its last frame has been coded, so choosing it whole adds no delay.
-// Prices come from the models as every packet starts them (CodingParams::initial; their
-// adaptation along a path is not followed: measured on the Xface tracks, pricing with the
-// models of a frame-by-frame pass instead gives the same rate and error to within 0.1
-// bits/frame and 0.2 FAPU). The rep_level prediction (the previous level plus velocity) is
-// followed exactly along every path.
-class PacketSearch {
- public:
-  // patterns_only_lambda as for RegionSearch; beam: paths kept per region and frame.
-  PacketSearch(const CodingParams& params, double patterns_only_lambda, std::size_t beam);
-  ~PacketSearch();
-
-  void clear() { frames_ = 0; }
-  // The frames of the packet, in order.
-  void add_frame(const std::bitset<kFapCount>& mask, const std::array<double, kFapCount>& scaled,
-                 const std::array<std::int64_t, kFapCount>& target);
-  void solve();
-  // After solve(): the choice for region k (active) in frame t of the packet.
-  const RegionSyntax& decision(std::size_t t, std::size_t k) const { return frame_[t].choice[k]; }
-  // The rep_level prediction the search priced that choice against (inter frames): the
-  // encoder's check compares it with the coder's own (rep_prediction()).
-  std::int64_t predicted_rep(std::size_t t, std::size_t k) const { return frame_[t].predicted[k]; }
-
- private:
-  struct FrameRecord {
-    std::bitset<kFapCount> mask;
-    std::array<double, kFapCount> scaled{};
-    std::array<std::int64_t, kFapCount> target{};
-    std::vector<RegionSyntax> choice;
-    std::vector<std::int64_t> predicted;
-  };
-  // One path through the frames of one region: its price so far and the state the rep
-  // prediction of the next frame needs (spec/bitstream.md, "Velocity").
-  struct Path {
-    double cost = 0;
-    std::int64_t rep = 0;
-    std::int64_t last_change = 0;
-    std::int64_t predicted = 0;  // the prediction of rep in this frame
-    std::uint32_t err_hold = 0;  // decayed sums, below 2^22
-    std::uint32_t err_velocity = 0;
-    int pattern = -1;          // -1: not active yet in the packet
-    std::uint32_t parent = 0;  // index in the previous active frame's paths
-    std::uint32_t order = 0;   // among the candidates of its frame (ties: the first)
-    bool have_change = false;
-  };
-  // rep_velocity() of a path.
-  static std::int64_t rep_velocity_of(const Path& path) {
-    return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
-  }
-  void solve_region(std::size_t k);
-  class DistortionCache;
-
-  const CodingParams* params_;
-  double lambda_q8_;
-  std::size_t beam_;
-  // Reused from region to region and packet to packet (no allocation once warm).
-  std::vector<Path> start_;  // the one empty path before the first frame
-  std::unique_ptr<DistortionCache> cache_;
-  std::vector<std::size_t> active_frames_;
-  std::vector<double> gathered_ratio_;
-  std::vector<FrameRecord> frame_;
-  std::size_t frames_ = 0;
-  std::vector<std::vector<Path>> paths_;  // per active frame of the region being solved
-  // Per region: pattern_index bits [(previous pattern + 1) x patterns + pattern], and the
-  // bits of rep_delta values -kDeltaTable..kDeltaTable.
-  static constexpr std::int64_t kDeltaTable = 64;
-  std::vector<std::vector<std::uint32_t>> pattern_cost_;
-  std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
-  std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
-  std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
 };
 
 }  // namespace fapx::codec

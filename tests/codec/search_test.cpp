@@ -12,6 +12,7 @@
 
 #include "codec/codec.h"
 #include "codec/encoder.h"
+#include "codec/packet_search.h"
 #include "codec/region_search.h"
 #include "codec_test_support.h"
 #include "common/test_data.h"
