@@ -258,8 +258,6 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
       decoded.frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
 }
 
-}  // namespace
-
 // Real facial motion for comparison: the Xface tracks of ../shared/data (48 of the 68
 // FAPs), one after another until frames are reached. Empty when the data is absent.
 std::vector<fapx::FapFrame> make_real_track(long frames) {
@@ -280,14 +278,38 @@ std::vector<fapx::FapFrame> make_real_track(long frames) {
   return out;
 }
 
+constexpr const char* kUsage =
+    "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
+    "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
+    "       codec_speed --coder                 the integer coder alone\n";
+
+// A positive count from the command line, or the usage and exit 2.
+long count_argument(int argc, char** argv, int index, long fallback) {
+  if (index >= argc) return fallback;
+  char* end = nullptr;
+  const long value = std::strtol(argv[index], &end, 10);
+  if (end == argv[index] || *end != '\0' || value < 1) {
+    std::fprintf(stderr, "codec_speed: argument %d: expected a positive count, got '%s'\n%s", index,
+                 argv[index], kUsage);
+    std::exit(2);
+  }
+  return value;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1 && (std::string_view(argv[1]) == "--help" || std::string_view(argv[1]) == "-h")) {
+    std::printf("%s", kUsage);
+    return 0;
+  }
   if (argc > 1 && std::string_view(argv[1]) == "--coder") {
     coder_bench();
     return 0;
   }
   if (argc > 1 && std::string_view(argv[1]) == "--decode-only") {
-    const long frames = argc > 2 ? std::atol(argv[2]) : 50000;
-    const int repeats = argc > 3 ? std::max(1, std::atoi(argv[3])) : 10;
+    const long frames = count_argument(argc, argv, 2, 50000);
+    const int repeats = static_cast<int>(count_argument(argc, argv, 3, 10));
     std::printf("codec_speed --decode-only: thread CPU time, all 68 FAPs, default codebook\n");
     const auto keyframes = make_keyframe_track(frames);
     decode_only("keyframe", keyframes, false, repeats);
@@ -297,8 +319,8 @@ int main(int argc, char** argv) {
     decode_only("noisy", noisy, true, repeats);
     return 0;
   }
-  const long frames = argc > 1 ? std::atol(argv[1]) : 200000;
-  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+  const long frames = count_argument(argc, argv, 1, 200000);
+  const int repeats = static_cast<int>(count_argument(argc, argv, 2, 3));
   std::printf("codec_speed: thread CPU time, all 68 FAPs, default codebook\n");
   const auto keyframes = make_keyframe_track(frames);
   run("keyframe", keyframes, false, repeats);
