@@ -339,6 +339,22 @@ constexpr std::array<std::uint8_t, kNodes> kPathExtra = [] {
   return extra;
 }();
 
+// The value of the integer whose tree path (the leaf minus kNodes) is `path`: its raw
+// sign and mantissa bits, and the Elias-gamma excess of the escape token.
+inline std::int32_t read_value(unsigned path, RawBitReader& raw) {
+  std::uint32_t magnitude = kPathBase[path];
+  const std::uint32_t bits = raw.bits(kRawBits[path]);
+  const unsigned extra = kPathExtra[path];
+  if (path == 31) [[unlikely]] {
+    int zeros = 0;
+    while (raw.bits(1) == 0) ++zeros;
+    magnitude = 255 + ((1u << zeros) | raw.bits(static_cast<unsigned>(zeros)));
+  }
+  magnitude += bits & ((1u << extra) - 1);
+  const std::uint32_t negative = 0 - ((bits >> extra) & 1);
+  return static_cast<std::int32_t>((magnitude ^ negative) - negative);
+}
+
 template <int Lanes>
 std::int64_t decode_lanes(const std::vector<LanePacket>& packets, std::vector<std::int32_t>& sink) {
   std::int64_t sum = 0;
@@ -385,18 +401,7 @@ std::int64_t decode_lanes(const std::vector<LanePacket>& packets, std::vector<st
         }
       }
       for (int j = 0; j < count; ++j) {
-        const unsigned path = node[j] - kNodes;
-        std::uint32_t magnitude = kPathBase[path];
-        const std::uint32_t bits = raw.bits(kRawBits[path]);
-        const unsigned extra = kPathExtra[path];
-        if (path == 31) [[unlikely]] {
-          int zeros = 0;
-          while (raw.bits(1) == 0) ++zeros;
-          magnitude = 255 + ((1u << zeros) | raw.bits(static_cast<unsigned>(zeros)));
-        }
-        magnitude += bits & ((1u << extra) - 1);
-        const std::uint32_t negative = 0 - ((bits >> extra) & 1);
-        const auto value = static_cast<std::int32_t>((magnitude ^ negative) - negative);
+        const std::int32_t value = read_value(node[j] - kNodes, raw);
         last[static_cast<std::size_t>(first + j)] = value;
         *out++ = value;
         sum += value;
@@ -518,18 +523,7 @@ __attribute__((target("avx2,bmi2,popcnt"))) std::int64_t decode_lanes_avx2(
         alignas(32) std::array<std::uint32_t, 8> leaf{};
         _mm256_store_si256(reinterpret_cast<__m256i*>(leaf.data()), n);
         for (int j = 0; j < count; ++j) {
-          const unsigned path = leaf[static_cast<std::size_t>(j)] - kNodes;
-          std::uint32_t magnitude = kPathBase[path];
-          const std::uint32_t bits = raw.bits(kRawBits[path]);
-          const unsigned extra = kPathExtra[path];
-          if (path == 31) [[unlikely]] {
-            int zeros = 0;
-            while (raw.bits(1) == 0) ++zeros;
-            magnitude = 255 + ((1u << zeros) | raw.bits(static_cast<unsigned>(zeros)));
-          }
-          magnitude += bits & ((1u << extra) - 1);
-          const std::uint32_t negative = 0 - ((bits >> extra) & 1);
-          const auto value = static_cast<std::int32_t>((magnitude ^ negative) - negative);
+          const std::int32_t value = read_value(leaf[static_cast<std::size_t>(j)] - kNodes, raw);
           last[static_cast<std::size_t>(first + j)] = value;
           *out++ = value;
           sum += value;
@@ -614,18 +608,7 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi2,popcnt"))) std::int64_t de
         alignas(64) std::array<std::uint32_t, 16> leaf{};
         _mm512_store_si512(leaf.data(), n);
         for (int j = 0; j < count; ++j) {
-          const unsigned path = leaf[static_cast<std::size_t>(j)] - kNodes;
-          std::uint32_t magnitude = kPathBase[path];
-          const std::uint32_t bits = raw.bits(kRawBits[path]);
-          const unsigned extra = kPathExtra[path];
-          if (path == 31) [[unlikely]] {
-            int zeros = 0;
-            while (raw.bits(1) == 0) ++zeros;
-            magnitude = 255 + ((1u << zeros) | raw.bits(static_cast<unsigned>(zeros)));
-          }
-          magnitude += bits & ((1u << extra) - 1);
-          const std::uint32_t negative = 0 - ((bits >> extra) & 1);
-          const auto value = static_cast<std::int32_t>((magnitude ^ negative) - negative);
+          const std::int32_t value = read_value(leaf[static_cast<std::size_t>(j)] - kNodes, raw);
           last[static_cast<std::size_t>(first + j)] = value;
           *out++ = value;
           sum += value;
