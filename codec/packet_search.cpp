@@ -1,6 +1,7 @@
 #include "codec/packet_search.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -21,65 +22,55 @@ inline void track_rep_error(std::uint32_t& sum, std::int64_t error) {
   sum = static_cast<std::uint32_t>(sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20));
 }
 
+// The search is built twice, for AVX2 (picked at load time where the processor has it:
+// GCC, no sanitizer, an ifunc) and for plain x86-64; both compute the same values.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FAPX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FAPX_VECTOR_CLONES
+#endif
+// The lambdas of the search go into each clone, built for its processor.
+#define FAPX_INLINE __attribute__((always_inline))
+
+using Doubles4 = double __attribute__((vector_size(32)));
+using Bits4 = std::int64_t __attribute__((vector_size(32)));
+
+// out[l] = the sum over c, in order, of |y[c] - round(ratio[c] x rep[l])| x step[c], for
+// four rep levels with every |ratio[c] x rep[l]| < 2^40: lane by lane the binary64
+// operations of the scalar formula (round_in_range, the sum in the order of c), so the
+// same values. v = x + copysign(0.5, x) is truncated in binary64: for |v| < 2^52,
+// (|v| + 2^52) - 2^52 is |v| rounded to an integer (ties to even), one too many when above
+// |v|; the sign of v is then put back (a zero's sign is lost in |y - level| anyway).
+FAPX_INLINE inline void distortions4(const double* ratio, const double* y, const double* step,
+                                     std::size_t count, const double* rep, double* out) {
+  const Doubles4 reps{rep[0], rep[1], rep[2], rep[3]};
+  const Bits4 sign = Bits4{} + std::numeric_limits<std::int64_t>::min();
+  const Bits4 half = (Bits4)(Doubles4{} + 0.5);
+  const Bits4 one = (Bits4)(Doubles4{} + 1.0);
+  const Doubles4 two52 = Doubles4{} + 4503599627370496.0;
+  Doubles4 d{};
+  for (std::size_t c = 0; c < count; ++c) {
+    const Doubles4 x = ratio[c] * reps;
+    const Doubles4 v = x + (Doubles4)(half | ((Bits4)x & sign));
+    const Doubles4 magnitude = (Doubles4)((Bits4)v & ~sign);
+    Doubles4 n = (magnitude + two52) - two52;
+    n = n - (Doubles4)(one & (Bits4)(n > magnitude));
+    const Doubles4 level = (Doubles4)((Bits4)n | ((Bits4)v & sign));
+    const Doubles4 error = y[c] - level;
+    d = d + (Doubles4)((Bits4)error & ~sign) * step[c];
+  }
+  for (int l = 0; l < 4; ++l) out[l] = d[l];
+}
+
 }  // namespace
-
-// Distortions of the (pattern, rep) pairs of one frame and region, priced once each. A
-// slot is used when its stamp is the current one, so starting a frame costs nothing.
-class PacketSearch::DistortionCache {
- public:
-  void clear() {
-    if (++stamp_ == 0) {
-      used_.fill(0);
-      stamp_ = 1;
-    }
-  }
-  // The slot of (pattern, rep): found (its value is there) or the free one to store into.
-  std::size_t slot(int pattern, std::int64_t rep, bool& found) const {
-    std::size_t s = slot_of(pattern, rep);
-    for (std::size_t n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
-      if (used_[s] != stamp_) break;
-      if (pattern_[s] == pattern && rep_[s] == rep) {
-        found = true;
-        return s;
-      }
-    }
-    found = false;
-    return s;
-  }
-  double value(std::size_t s) const { return value_[s]; }
-  // valid: false when the pair cannot be coded (a level out of range).
-  bool valid(std::size_t s) const { return valid_[s]; }
-  void store(std::size_t s, int pattern, std::int64_t rep, bool valid, double value) {
-    if (used_[s] == stamp_) return;  // full (never with the few pairs of a frame)
-    used_[s] = stamp_;
-    pattern_[s] = pattern;
-    rep_[s] = rep;
-    valid_[s] = valid;
-    value_[s] = value;
-  }
-
- private:
-  static constexpr std::size_t kSlots = 256;
-  static std::size_t slot_of(int pattern, std::int64_t rep) {
-    const auto h = static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull +
-                   static_cast<std::uint64_t>(pattern) * 0xC2B2AE3D27D4EB4Full;
-    return static_cast<std::size_t>(h >> 56);
-  }
-  std::uint32_t stamp_ = 0;
-  std::array<std::uint32_t, kSlots> used_{};
-  std::array<int, kSlots> pattern_{};
-  std::array<std::int64_t, kSlots> rep_{};
-  std::array<bool, kSlots> valid_{};
-  std::array<double, kSlots> value_{};
-};
 
 PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lambda,
                            std::size_t beam)
     : params_(&params),
       lambda_q8_(patterns_only_lambda * 256.0),
       beam_(std::max<std::size_t>(beam, 1)),
-      start_(1),
-      cache_(std::make_unique<DistortionCache>()) {
+      start_(1) {
   // The prices never change (the models as every packet starts them): tabled once.
   pattern_cost_.resize(params.regions.size());
   delta_cost_.resize(params.regions.size());
@@ -122,14 +113,13 @@ void PacketSearch::solve() {
   for (std::size_t k = 0; k < params_->regions.size(); ++k) solve_region(k);
 }
 
-void PacketSearch::solve_region(std::size_t k) {
+FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
   const RegionTable& region = params_->regions[k];
   const std::size_t patterns = region.patterns.size();
   if (patterns == 0) return;
   const RegionModels& models = params_->initial.region[k];
   active_frames_.clear();
   if (paths_.size() < frames_) paths_.resize(frames_);
-  DistortionCache& cache = *cache_;
   std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
   std::array<std::size_t, kFapCount> fap_j{};
   std::array<double, kFapCount> y{}, step{};
@@ -183,8 +173,8 @@ void PacketSearch::solve_region(std::size_t k) {
         if (candidate < 0) break;
       }
     }
-    cache.clear();
-    auto distortion = [&](std::size_t pu, double rep_d, double& value) {
+    // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
+    auto distortion = [&](std::size_t pu, double rep_d, double& value) FAPX_INLINE {
       const double* ratio = &gathered_ratio_[pu * count];
       double d = 0;
       if (max_ratio[pu] * std::fabs(rep_d) < limit) {
@@ -200,6 +190,22 @@ void PacketSearch::solve_region(std::size_t k) {
       value = d * lambda_q8_;
       return true;
     };
+    // Per pattern, the distortion at its rep FAP's target: the same on every path.
+    ++layer_stamp_;
+    if (target_stamp_.size() < patterns) {
+      target_stamp_.resize(patterns, 0);
+      target_cost_.resize(patterns);
+      target_valid_.resize(patterns);
+    }
+    auto target_cost = [&](std::size_t pu, double& value) FAPX_INLINE {
+      if (target_stamp_[pu] != layer_stamp_) {
+        target_stamp_[pu] = layer_stamp_;
+        const std::int64_t rep = f.target[rep_fap_index[pu]];
+        target_valid_[pu] = distortion(pu, static_cast<double>(rep), target_cost_[pu]);
+      }
+      value = target_cost_[pu];
+      return target_valid_[pu] != 0;
+    };
 
     // The cheapest paths, one per (pattern, rep, velocity) state, in order of price (the
     // first found among equals first).
@@ -212,20 +218,19 @@ void PacketSearch::solve_region(std::size_t k) {
     // number): the first found among equal prices first. The kept set and its order are
     // then the same whatever order the candidates are priced in, so the likely cheapest
     // are priced first, and their price prunes the rest sooner.
-    auto before = [](double cost, std::uint32_t order, const Path& q) {
-      return cost < q.cost || (cost == q.cost && order < q.order);
-    };
+    auto before = [](double cost, std::uint32_t order, const Path& q)
+                      FAPX_INLINE { return cost < q.cost || (cost == q.cost && order < q.order); };
     // Whether a candidate of price cost (or of a bound of it) could be kept.
     // The worst kept path's price and number once the beam is full (until then +inf).
     double worst_cost = std::numeric_limits<double>::infinity();
     std::uint32_t worst_order = UINT32_MAX;
-    auto could_keep = [&](double cost, std::uint32_t order) {
+    auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
       return cost < worst_cost || (cost == worst_cost && order < worst_order);
     };
     // next (could_keep holds) replaces its state's kept path when it comes before it, else
     // takes its place in order, the worst of a full beam dropped: the paths after it move
     // down by one, up to the replaced or dropped one.
-    auto offer = [&](const Path& next) {
+    auto offer = [&](const Path& next) FAPX_INLINE {
       std::size_t end = kept.size();  // the slot freed: the replaced path's, or a new one
       for (std::size_t q = 0; q < kept.size(); ++q) {
         const Path& other = kept[q];
@@ -256,7 +261,7 @@ void PacketSearch::solve_region(std::size_t k) {
     // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
     // its velocity state carried as advance_state() carries the coder's.
     auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
-                      std::uint32_t order) {
+                      std::uint32_t order) FAPX_INLINE {
       const Path& path = from[h];
       Path next = path;
       next.cost = cost;
@@ -275,14 +280,14 @@ void PacketSearch::solve_region(std::size_t k) {
       return next;
     };
     // The patterns tried on path h: the three best projections and the path's own.
-    auto tried_of = [&](const Path& path) {
+    auto tried_of = [&](const Path& path) FAPX_INLINE {
       std::array<int, 4> tried{top[0], top[1], top[2], -1};
       if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
         tried[3] = path.pattern;
       return tried;
     };
     // Prices the reps of pattern slot s on path h.
-    auto expand = [&](std::size_t h, std::size_t s, int p) {
+    auto expand = [&](std::size_t h, std::size_t s, int p) FAPX_INLINE {
       const Path& path = from[h];
       const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
       const auto pu = static_cast<std::size_t>(p);
@@ -305,33 +310,58 @@ void PacketSearch::solve_region(std::size_t k) {
       // frame, measured: no better rate at the same error, 20% slower).
       if (!intra)
         reps[rep_count++] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+      // The price of each rep level, then the ones that could be kept offered in order.
+      std::array<double, 5> cost{};
+      std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
+      if (intra) {
+        open |= static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), cost[0]));
+        if (rep_count > 1) open |= static_cast<std::uint32_t>(target_cost(pu, cost[1])) << 1;
+      } else {
+        // R*, the prediction, the previous level and half way: four lanes at once.
+        const std::size_t half_way = rep_count - 1;
+        const std::array<double, 4> lane_rep{
+            static_cast<double>(reps[0]), static_cast<double>(reps[1]),
+            static_cast<double>(reps[2]), static_cast<double>(reps[half_way])};
+        std::array<double, 4> lane_d{};
+        std::uint32_t lane_valid = 0xF;
+        if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
+                                     std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
+            limit) {
+          distortions4(&gathered_ratio_[pu * count], y.data(), step.data(), count, lane_rep.data(),
+                       lane_d.data());
+          for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
+        } else {
+          lane_valid = 0;
+          for (std::size_t l = 0; l < 4; ++l)
+            lane_valid |= static_cast<std::uint32_t>(distortion(pu, lane_rep[l], lane_d[l])) << l;
+        }
+        cost[0] = lane_d[0];
+        cost[1] = lane_d[1];
+        cost[2] = lane_d[2];
+        cost[half_way] = lane_d[3];
+        open = (lane_valid & 7) | (lane_valid >> 3) << half_way;
+        if (half_way == 4) open |= static_cast<std::uint32_t>(target_cost(pu, cost[3])) << 3;
+      }
+      for (std::size_t r = 1; r < rep_count; ++r) {
+        bool repeat = false;
+        for (std::size_t q = 0; q < r; ++q) repeat |= reps[q] == reps[r];
+        open &= ~(static_cast<std::uint32_t>(repeat) << r);
+      }
+      std::uint32_t offered = 0;
       for (std::size_t r = 0; r < rep_count; ++r) {
-        const std::int64_t rep = reps[r];
-        if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
-            reps.begin() + static_cast<long>(r))
-          continue;
-        const auto order = static_cast<std::uint32_t>(order0 + r);
-        const std::int64_t delta = rep - predicted;
+        const std::int64_t delta = reps[r] - predicted;
         const std::uint32_t rep_cost =
-            intra ? int_cost_q8(models.rep_intra[pu], rep)
+            intra ? int_cost_q8(models.rep_intra[pu], reps[r])
             : delta >= -kDeltaTable && delta <= kDeltaTable
                 ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
                 : int_cost_q8(models.rep_delta, delta);
-        const double bits = base + rep_cost;
-        if (!could_keep(bits, order)) continue;
-        bool found = false;
-        const std::size_t slot = cache.slot(p, rep, found);
-        double d = 0;
-        if (found) {
-          if (!cache.valid(slot)) continue;
-          d = cache.value(slot);
-        } else {
-          const bool valid = distortion(pu, static_cast<double>(rep), d);
-          cache.store(slot, p, rep, valid, d);
-          if (!valid) continue;
-        }
-        if (!could_keep(bits + d, order)) continue;
-        offer(extend(h, p, rep, bits + d, order));
+        cost[r] = base + rep_cost + cost[r];
+        offered |= static_cast<std::uint32_t>(cost[r] <= worst_cost) << r;
+      }
+      for (offered &= open; offered != 0; offered &= offered - 1) {
+        const auto r = static_cast<std::size_t>(std::countr_zero(offered));
+        const auto order = static_cast<std::uint32_t>(order0 + r);
+        if (could_keep(cost[r], order)) offer(extend(h, p, reps[r], cost[r], order));
       }
     };
     // First every path with its own pattern (most paths go on as they are: switching

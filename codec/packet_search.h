@@ -64,14 +64,18 @@ class PacketSearch {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
   }
   void solve_region(std::size_t k);
-  class DistortionCache;
 
   const CodingParams* params_;
   double lambda_q8_;
   std::size_t beam_;
   // Reused from region to region and packet to packet (no allocation once warm).
   std::vector<Path> start_;  // the one empty path before the first frame
-  std::unique_ptr<DistortionCache> cache_;
+  // Per pattern, the price of the distortion at its rep FAP's target, for the frame and
+  // region of stamp layer_stamp_, and whether it can be coded.
+  std::uint64_t layer_stamp_ = 0;
+  std::vector<std::uint64_t> target_stamp_;
+  std::vector<double> target_cost_;
+  std::vector<std::uint8_t> target_valid_;
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;
   std::vector<FrameRecord> frame_;
