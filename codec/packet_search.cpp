@@ -39,25 +39,23 @@ using Bits4 = std::int64_t __attribute__((vector_size(32)));
 // out[l] = the sum over c, in order, of |y[c] - round(ratio[c] x rep[l])| x step[c], for
 // four rep levels with every |ratio[c] x rep[l]| < 2^40: lane by lane the binary64
 // operations of the scalar formula (round_in_range, the sum in the order of c), so the
-// same values. v = x + copysign(0.5, x) is truncated in binary64: for |v| < 2^52,
-// (|v| + 2^52) - 2^52 is |v| rounded to an integer (ties to even), one too many when above
-// |v|; the sign of v is then put back (a zero's sign is lost in |y - level| anyway).
+// same values. x + copysign(0.5, x) is copysign(|x| + 0.5, x) (rounding is symmetric), and
+// |x| + 0.5 < 2^52 is truncated in binary64: (m + 2^52) - 2^52 rounds m to an integer
+// (ties to even), one too many when above m. The sign of x is then put back (a zero's
+// sign is lost in |y - level| anyway).
 FAPX_INLINE inline void distortions4(const double* ratio, const double* y, const double* step,
                                      std::size_t count, const double* rep, double* out) {
   const Doubles4 reps{rep[0], rep[1], rep[2], rep[3]};
   const Bits4 sign = Bits4{} + std::numeric_limits<std::int64_t>::min();
-  const Bits4 half = (Bits4)(Doubles4{} + 0.5);
   const Bits4 one = (Bits4)(Doubles4{} + 1.0);
   const Doubles4 two52 = Doubles4{} + 4503599627370496.0;
   Doubles4 d{};
   for (std::size_t c = 0; c < count; ++c) {
-    const Doubles4 x = ratio[c] * reps;
-    const Doubles4 v = x + (Doubles4)(half | ((Bits4)x & sign));
-    const Doubles4 magnitude = (Doubles4)((Bits4)v & ~sign);
-    Doubles4 n = (magnitude + two52) - two52;
-    n = n - (Doubles4)(one & (Bits4)(n > magnitude));
-    const Doubles4 level = (Doubles4)((Bits4)n | ((Bits4)v & sign));
-    const Doubles4 error = y[c] - level;
+    const Bits4 x = (Bits4)(ratio[c] * reps);
+    const Doubles4 m = (Doubles4)(x & ~sign) + 0.5;
+    Doubles4 n = (m + two52) - two52;
+    n = n - (Doubles4)(one & (Bits4)(n > m));
+    const Doubles4 error = y[c] - (Doubles4)((Bits4)n | (x & sign));
     d = d + (Doubles4)((Bits4)error & ~sign) * step[c];
   }
   for (int l = 0; l < 4; ++l) out[l] = d[l];
@@ -127,6 +125,16 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
   gathered_ratio_.resize(patterns * region.faps.size());
   const double limit = static_cast<double>(wire::kMaxLevel);
   const std::vector<std::size_t>& rep_fap_index = rep_fap_index_[k];
+  const std::uint32_t* pattern_costs = pattern_cost_[k].data();
+  const std::uint32_t* delta_costs = delta_cost_[k].data();
+  if (target_stamp_.size() < patterns) {
+    target_stamp_.resize(patterns, 0);
+    target_cost_.resize(patterns);
+    target_valid_.resize(patterns);
+  }
+  if (kept_.size() < beam_) kept_.resize(beam_);
+  if (kept_key_.size() < beam_) kept_key_.resize(beam_);
+  if (path_predicted_.size() < beam_) path_predicted_.resize(beam_);
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
     if (!region_active(region, f.mask)) continue;
@@ -135,7 +143,6 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     const bool intra = t == 0;
     // No rep_level costs less than this (intra: no floor kept).
     const std::uint32_t rep_floor = intra ? 0 : delta_floor_[k];
-    const std::uint32_t* pattern_costs = pattern_cost_[k].data();
 
     std::size_t count = 0;
     double sum_y2 = 0;
@@ -192,11 +199,6 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     };
     // Per pattern, the distortion at its rep FAP's target: the same on every path.
     ++layer_stamp_;
-    if (target_stamp_.size() < patterns) {
-      target_stamp_.resize(patterns, 0);
-      target_cost_.resize(patterns);
-      target_valid_.resize(patterns);
-    }
     auto target_cost = [&](std::size_t pu, double& value) FAPX_INLINE {
       if (target_stamp_[pu] != layer_stamp_) {
         target_stamp_[pu] = layer_stamp_;
@@ -206,85 +208,95 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
       value = target_cost_[pu];
       return target_valid_[pu] != 0;
     };
+    auto rep_delta_cost = [&](std::int64_t delta) FAPX_INLINE {
+      return delta >= -kDeltaTable && delta <= kDeltaTable
+                 ? delta_costs[static_cast<std::size_t>(delta + kDeltaTable)]
+                 : int_cost_q8(models.rep_delta, delta);
+    };
 
-    // The cheapest paths, one per (pattern, rep, velocity) state, in order of price (the
-    // first found among equals first).
-    std::vector<Path>& kept = paths_[layer];
-    kept.clear();
-    // Whether a path of price cost would be kept: below the worst kept when the beam is
-    // full. Every price below only grows from a bound, so a bound that fails prunes.
-    // Candidates are numbered in the order of a plain loop over paths, patterns and reps
-    // (order = path x 32 + pattern slot x 8 + rep slot), and kept in order of (price,
-    // number): the first found among equal prices first. The kept set and its order are
-    // then the same whatever order the candidates are priced in, so the likely cheapest
-    // are priced first, and their price prunes the rest sooner.
-    auto before = [](double cost, std::uint32_t order, const Path& q)
-                      FAPX_INLINE { return cost < q.cost || (cost == q.cost && order < q.order); };
-    // Whether a candidate of price cost (or of a bound of it) could be kept.
-    // The worst kept path's price and number once the beam is full (until then +inf).
+    // The cheapest candidates, one per (pattern, rep, velocity) state, unordered: kept_[0,
+    // kept). Paths are kept in order of (price, number): the first found among equal
+    // prices first. Candidates are numbered in the order of a plain loop over paths,
+    // patterns and reps (order = path x 32 + pattern slot x 8 + rep slot); the kept set
+    // is then the same whatever order the candidates are priced in, so the likely cheapest
+    // are priced first, and their price prunes the rest sooner. Every price below only
+    // grows from a bound, so a bound that fails prunes.
+    std::size_t kept = 0;
+    auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
+      return (cost < q.cost) | ((cost == q.cost) & (order < q.order));
+    };
+    // The worst kept candidate's price and number once the beam is full (until then +inf).
     double worst_cost = std::numeric_limits<double>::infinity();
     std::uint32_t worst_order = UINT32_MAX;
+    std::size_t worst = 0;
     auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
-      return cost < worst_cost || (cost == worst_cost && order < worst_order);
+      return (cost < worst_cost) | ((cost == worst_cost) & (order < worst_order));
     };
-    // next (could_keep holds) replaces its state's kept path when it comes before it, else
-    // takes its place in order, the worst of a full beam dropped: the paths after it move
-    // down by one, up to the replaced or dropped one.
-    auto offer = [&](const Path& next) FAPX_INLINE {
-      std::size_t end = kept.size();  // the slot freed: the replaced path's, or a new one
-      for (std::size_t q = 0; q < kept.size(); ++q) {
-        const Path& other = kept[q];
-        if (other.rep != next.rep || other.pattern != next.pattern ||
-            other.last_change != next.last_change || other.have_change != next.have_change)
-          continue;
-        if (!before(next.cost, next.order, other)) return;
-        end = q;
-        break;
-      }
-      if (end == kept.size()) {
-        if (kept.size() < beam_)
-          kept.emplace_back();
-        else
-          end = kept.size() - 1;
-      }
-      std::size_t at = end;
-      while (at > 0 && before(next.cost, next.order, kept[at - 1])) {
-        kept[at] = kept[at - 1];
-        --at;
-      }
-      kept[at] = next;
-      if (kept.size() == beam_) {
-        worst_cost = kept.back().cost;
-        worst_order = kept.back().order;
-      }
+    auto same_state = [](const Kept& a, const Kept& b) FAPX_INLINE {
+      return (a.rep == b.rep) & (a.last_change == b.last_change) & (a.state == b.state);
     };
-    // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
-    // its velocity state carried as advance_state() carries the coder's.
-    auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
-                      std::uint32_t order) FAPX_INLINE {
+    auto state_key = [](const Kept& e) FAPX_INLINE {
+      return static_cast<std::uint64_t>(e.rep) * 0x9E3779B97F4A7C15ull +
+             static_cast<std::uint64_t>(e.last_change) * 0xC2B2AE3D27D4EB4Full +
+             static_cast<std::uint64_t>(e.state);
+    };
+    // The worst of a full beam, found without a branch per entry.
+    auto find_worst = [&]() FAPX_INLINE {
+      std::size_t w = 0;
+      for (std::size_t q = 1; q < kept; ++q) {
+        const bool later = before(kept_[w].cost, kept_[w].order, kept_[q]);
+        w ^= (w ^ q) & (std::size_t{0} - static_cast<std::size_t>(later));
+      }
+      worst = w;
+      worst_cost = kept_[w].cost;
+      worst_order = kept_[w].order;
+    };
+    // A candidate that could_keep(): it replaces its state's kept one when it comes before
+    // it, else takes the place of the worst of a full beam. The state is looked up by a
+    // hash of it (kept_key_), then compared in full.
+    auto offer = [&](const Kept& next) FAPX_INLINE {
+      const std::uint64_t key = state_key(next);
+      std::size_t match = kept;
+      if (beam_ <= 64) {
+        std::uint64_t hits = 0;
+        for (std::size_t q = 0; q < kept; ++q)
+          hits |= static_cast<std::uint64_t>(kept_key_[q] == key) << q;
+        for (; hits != 0; hits &= hits - 1) {
+          const auto q = static_cast<std::size_t>(std::countr_zero(hits));
+          if (same_state(kept_[q], next)) {
+            match = q;
+            break;
+          }
+        }
+      } else {
+        for (std::size_t q = 0; q < kept && match == kept; ++q)
+          if (same_state(kept_[q], next)) match = q;
+      }
+      if (match < kept) {
+        if (!before(next.cost, next.order, kept_[match])) return;
+        kept_[match] = next;  // the same state, cheaper: the worst changes only if it was it
+        if (kept == beam_ && match == worst) find_worst();
+        return;
+      }
+      std::size_t at = worst;
+      if (kept < beam_) at = kept++;
+      kept_[at] = next;
+      kept_key_[at] = key;
+      if (kept == beam_) find_worst();
+    };
+    // Path h of the previous frame continued with (pattern, rep): its velocity state.
+    auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
+                         std::uint32_t order) FAPX_INLINE {
       const Path& path = from[h];
-      Path next = path;
+      Kept next;
       next.cost = cost;
       next.order = order;
-      next.pattern = pattern;
-      next.rep = rep;
-      next.predicted = path.rep + rep_velocity_of(path);
       next.parent = static_cast<std::uint32_t>(h);
-      if (!intra && path.pattern >= 0) {
-        const std::int64_t change = rep - path.rep;
-        track_rep_error(next.err_hold, change);
-        if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
-        next.last_change = change;
-        next.have_change = true;
-      }
+      next.rep = rep;
+      const bool change = !intra && path.pattern >= 0;
+      next.last_change = change ? rep - path.rep : path.last_change;
+      next.state = pattern * 2 + static_cast<int>(change || path.have_change);
       return next;
-    };
-    // The patterns tried on path h: the three best projections and the path's own.
-    auto tried_of = [&](const Path& path) FAPX_INLINE {
-      std::array<int, 4> tried{top[0], top[1], top[2], -1};
-      if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
-        tried[3] = path.pattern;
-      return tried;
     };
     // Prices the reps of pattern slot s on path h.
     auto expand = [&](std::size_t h, std::size_t s, int p) FAPX_INLINE {
@@ -295,30 +307,39 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
           pattern_costs[static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
       const double base = path.cost + pattern_cost;
       if (!could_keep(base + rep_floor, order0)) return;
-      const std::int64_t predicted = path.rep + rep_velocity_of(path);
+      const std::int64_t predicted = path_predicted_[h];
       const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
-      std::array<std::int64_t, 8> reps{};
-      std::size_t rep_count = 0;
-      reps[rep_count++] = fast_rep_candidate(projected);
-      if (!intra) {
-        reps[rep_count++] = predicted;
-        reps[rep_count++] = path.rep;
-      }
       const std::size_t rep_i = rep_fap_index[pu];
-      if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
-      // Half way from the prediction to the projection (1/4 and 3/4 too, as frame by
-      // frame, measured: no better rate at the same error, 20% slower).
-      if (!intra)
-        reps[rep_count++] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
-      // The price of each rep level, then the ones that could be kept offered in order.
+      const bool has_target = f.mask.test(rep_i);
+      std::array<std::int64_t, 5> reps{};
       std::array<double, 5> cost{};
       std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
+      std::size_t rep_count = 0;
       if (intra) {
-        open |= static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), cost[0]));
-        if (rep_count > 1) open |= static_cast<std::uint32_t>(target_cost(pu, cost[1])) << 1;
+        // round(R*) and the target (no prediction yet).
+        reps[0] = fast_rep_candidate(projected);
+        double d = 0;
+        open = static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), d));
+        cost[0] = base + int_cost_q8(models.rep_intra[pu], reps[0]) + d;
+        rep_count = 1;
+        if (has_target) {
+          reps[1] = f.target[rep_i];
+          if (reps[1] != reps[0] && target_cost(pu, d)) open |= 2;
+          cost[1] = base + int_cost_q8(models.rep_intra[pu], reps[1]) + d;
+          rep_count = 2;
+        }
       } else {
-        // R*, the prediction, the previous level and half way: four lanes at once.
-        const std::size_t half_way = rep_count - 1;
+        // round(R*), the path's prediction and previous level, the target, and half way
+        // from the prediction to R* (1/4 and 3/4 too, as frame by frame, measured: no
+        // better rate at the same error, 20% slower).
+        const std::size_t half_way = has_target ? 4 : 3;
+        rep_count = half_way + 1;
+        reps[0] = fast_rep_candidate(projected);
+        reps[1] = predicted;
+        reps[2] = path.rep;
+        reps[half_way] =
+            fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+        // Their distortions four at a time; the target's is shared by the paths.
         const std::array<double, 4> lane_rep{
             static_cast<double>(reps[0]), static_cast<double>(reps[1]),
             static_cast<double>(reps[2]), static_cast<double>(reps[half_way])};
@@ -327,65 +348,91 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
                                      std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
             limit) {
-          distortions4(&gathered_ratio_[pu * count], y.data(), step.data(), count, lane_rep.data(),
-                       lane_d.data());
+          distortions4(&gathered_ratio_[pu * count], y.data(), step.data(), count,
+                       lane_rep.data(), lane_d.data());
           for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
         } else {
           lane_valid = 0;
           for (std::size_t l = 0; l < 4; ++l)
             lane_valid |= static_cast<std::uint32_t>(distortion(pu, lane_rep[l], lane_d[l])) << l;
         }
-        cost[0] = lane_d[0];
-        cost[1] = lane_d[1];
-        cost[2] = lane_d[2];
-        cost[half_way] = lane_d[3];
         open = (lane_valid & 7) | (lane_valid >> 3) << half_way;
-        if (half_way == 4) open |= static_cast<std::uint32_t>(target_cost(pu, cost[3])) << 3;
+        cost[0] = base + rep_delta_cost(reps[0] - predicted) + lane_d[0];
+        cost[1] = base + delta_costs[kDeltaTable] + lane_d[1];
+        cost[2] = base + rep_delta_cost(reps[2] - predicted) + lane_d[2];
+        cost[half_way] = base + rep_delta_cost(reps[half_way] - predicted) + lane_d[3];
+        std::uint32_t repeat = static_cast<std::uint32_t>(reps[1] == reps[0]) << 1;
+        repeat |= static_cast<std::uint32_t>((reps[2] == reps[0]) | (reps[2] == reps[1])) << 2;
+        if (has_target) {
+          reps[3] = f.target[rep_i];
+          double d = 0;
+          open |= static_cast<std::uint32_t>(target_cost(pu, d)) << 3;
+          cost[3] = base + rep_delta_cost(reps[3] - predicted) + d;
+          repeat |= static_cast<std::uint32_t>((reps[3] == reps[0]) | (reps[3] == reps[1]) |
+                                               (reps[3] == reps[2]))
+                    << 3;
+        }
+        bool mid_repeat = (reps[half_way] == reps[0]) | (reps[half_way] == reps[1]) |
+                          (reps[half_way] == reps[2]);
+        if (has_target) mid_repeat |= reps[4] == reps[3];
+        repeat |= static_cast<std::uint32_t>(mid_repeat) << half_way;
+        open &= ~repeat;
       }
-      for (std::size_t r = 1; r < rep_count; ++r) {
-        bool repeat = false;
-        for (std::size_t q = 0; q < r; ++q) repeat |= reps[q] == reps[r];
-        open &= ~(static_cast<std::uint32_t>(repeat) << r);
-      }
-      std::uint32_t offered = 0;
-      for (std::size_t r = 0; r < rep_count; ++r) {
-        const std::int64_t delta = reps[r] - predicted;
-        const std::uint32_t rep_cost =
-            intra ? int_cost_q8(models.rep_intra[pu], reps[r])
-            : delta >= -kDeltaTable && delta <= kDeltaTable
-                ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
-                : int_cost_q8(models.rep_delta, delta);
-        cost[r] = base + rep_cost + cost[r];
-        offered |= static_cast<std::uint32_t>(cost[r] <= worst_cost) << r;
-      }
-      for (offered &= open; offered != 0; offered &= offered - 1) {
-        const auto r = static_cast<std::size_t>(std::countr_zero(offered));
+      for (std::size_t r = 0; r < rep_count; ++r)
+        open &= ~(static_cast<std::uint32_t>(!(cost[r] <= worst_cost)) << r);
+      for (; open != 0; open &= open - 1) {
+        const auto r = static_cast<std::size_t>(std::countr_zero(open));
         const auto order = static_cast<std::uint32_t>(order0 + r);
-        if (could_keep(cost[r], order)) offer(extend(h, p, reps[r], cost[r], order));
+        if (could_keep(cost[r], order)) offer(candidate(h, p, reps[r], cost[r], order));
       }
     };
+    for (std::size_t h = 0; h < from.size(); ++h)
+      path_predicted_[h] = from[h].rep + rep_velocity_of(from[h]);
     // First every path with its own pattern (most paths go on as they are: switching
-    // costs bits), then the rest.
+    // costs bits), then the rest. The patterns tried on a path are the three best
+    // projections (slots 0 to 2) and the path's own (slot 3 when not among them).
     for (std::size_t h = 0; h < from.size(); ++h) {
-      const Path& path = from[h];
-      if (path.pattern < 0) continue;
-      const std::array<int, 4> tried = tried_of(path);
-      for (std::size_t s = 0; s < tried.size(); ++s)
-        if (tried[s] == path.pattern) expand(h, s, tried[s]);
+      const int own = from[h].pattern;
+      if (own < 0) continue;
+      const std::size_t slot = top[0] == own ? 0 : top[1] == own ? 1 : top[2] == own ? 2 : 3;
+      expand(h, slot, own);
     }
     for (std::size_t h = 0; h < from.size(); ++h) {
-      const Path& path = from[h];
       // The paths come in order of price, and no extension costs less than its path.
-      if (!could_keep(path.cost, static_cast<std::uint32_t>(h * 32))) break;
-      const std::array<int, 4> tried = tried_of(path);
-      for (std::size_t s = 0; s < tried.size(); ++s)
-        if (tried[s] >= 0 && tried[s] != path.pattern) expand(h, s, tried[s]);
+      if (!could_keep(from[h].cost, static_cast<std::uint32_t>(h * 32))) break;
+      for (std::size_t s = 0; s < 3; ++s)
+        if (top[s] >= 0 && top[s] != from[h].pattern) expand(h, s, top[s]);
     }
-    if (kept.empty()) {
+    if (kept == 0) {
       // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
       for (std::size_t h = 0; h < from.size(); ++h) {
         const auto order = static_cast<std::uint32_t>(h * 32);
-        if (could_keep(from[h].cost, order)) offer(extend(h, 0, 0, from[h].cost, order));
+        if (could_keep(from[h].cost, order)) offer(candidate(h, 0, 0, from[h].cost, order));
+      }
+    }
+    // The kept candidates in order of (price, number) become this frame's paths, their
+    // velocity state carried as advance_state() carries the coder's.
+    std::sort(kept_.begin(), kept_.begin() + static_cast<long>(kept),
+              [&](const Kept& a, const Kept& b) { return before(a.cost, a.order, b); });
+    std::vector<Path>& next_paths = paths_[layer];
+    next_paths.resize(kept);
+    for (std::size_t q = 0; q < kept; ++q) {
+      const Kept& e = kept_[q];
+      const Path& path = from[e.parent];
+      Path& next = next_paths[q];
+      next = path;
+      next.cost = e.cost;
+      next.order = e.order;
+      next.pattern = e.state >> 1;
+      next.rep = e.rep;
+      next.predicted = path_predicted_[e.parent];
+      next.parent = e.parent;
+      if (!intra && path.pattern >= 0) {
+        const std::int64_t change = e.rep - path.rep;
+        track_rep_error(next.err_hold, change);
+        if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
+        next.last_change = change;
+        next.have_change = true;
       }
     }
     active_frames_.push_back(t);

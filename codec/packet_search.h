@@ -59,6 +59,16 @@ class PacketSearch {
     std::uint32_t order = 0;   // among the candidates of its frame (ties: the first)
     bool have_change = false;
   };
+  // A candidate kept in the frame being solved: its price and number, the path it
+  // continues, and its state (state: pattern x 2 + have_change).
+  struct Kept {
+    double cost = 0;
+    std::uint32_t order = 0;
+    std::uint32_t parent = 0;
+    std::int64_t rep = 0;
+    std::int64_t last_change = 0;
+    int state = 0;
+  };
   // rep_velocity() of a path.
   static std::int64_t rep_velocity_of(const Path& path) {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
@@ -76,6 +86,9 @@ class PacketSearch {
   std::vector<std::uint64_t> target_stamp_;
   std::vector<double> target_cost_;
   std::vector<std::uint8_t> target_valid_;
+  std::vector<Kept> kept_;
+  std::vector<std::uint64_t> kept_key_;  // a hash of each kept candidate's state
+  std::vector<std::int64_t> path_predicted_;  // per path of the previous frame
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;
   std::vector<FrameRecord> frame_;
