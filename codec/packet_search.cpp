@@ -74,6 +74,9 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
   delta_cost_.resize(params.regions.size());
   delta_floor_.resize(params.regions.size());
   rep_fap_index_.resize(params.regions.size());
+  full_ratio_.resize(params.regions.size());
+  full_den_.resize(params.regions.size());
+  full_max_ratio_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -87,6 +90,18 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
     for (std::int64_t v = -kDeltaTable; v <= kDeltaTable; ++v)
       delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
     delta_floor_[k] = int_cost_floor_q8(models.rep_delta);
+    // The ratios, their sums of squares and largest magnitudes when every FAP of the region
+    // is masked (the sums as a layer with a partial mask forms them).
+    full_ratio_[k].clear();
+    full_den_[k].assign(n, 0);
+    full_max_ratio_[k].assign(n, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (double r : region.patterns[p].ratio) {
+        full_ratio_[k].push_back(r);
+        full_den_[k][p] += r * r;
+        full_max_ratio_[k][p] = std::max(full_max_ratio_[k][p], std::fabs(r));
+      }
+    }
     rep_fap_index_[k].resize(n);
     for (std::size_t p = 0; p < n; ++p)
       rep_fap_index_[k][p] = fap_index(region.patterns[p].rep_fap);
@@ -156,21 +171,33 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
       ++count;
     }
     // Projections on every pattern; the three of least error are tried on every path.
+    // With every FAP of the region masked, the ratios and their sums are the tabled ones.
+    const bool all_faps = count == region.faps.size();
+    const double* ratios = all_faps ? full_ratio_[k].data() : gathered_ratio_.data();
     std::array<int, 3> top{-1, -1, -1};
     for (std::size_t p = 0; p < patterns; ++p) {
-      const std::vector<double>& ratio = region.patterns[p].ratio;
-      double* gathered = &gathered_ratio_[p * count];
-      double a = 0, b = 0, m = 0;
-      for (std::size_t c = 0; c < count; ++c) {
-        const double r = ratio[fap_j[c]];
-        gathered[c] = r;
-        a += r * y[c];
-        b += r * r;
-        m = std::max(m, std::fabs(r));
+      const double* ratio = &ratios[p * count];
+      double a = 0;
+      if (all_faps) {
+        for (std::size_t c = 0; c < count; ++c) a += ratio[c] * y[c];
+        den[p] = full_den_[k][p];
+        max_ratio[p] = full_max_ratio_[k][p];
+      } else {
+        const std::vector<double>& pattern_ratio = region.patterns[p].ratio;
+        double* gathered = &gathered_ratio_[p * count];
+        double b = 0, m = 0;
+        for (std::size_t c = 0; c < count; ++c) {
+          const double r = pattern_ratio[fap_j[c]];
+          gathered[c] = r;
+          a += r * y[c];
+          b += r * r;
+          m = std::max(m, std::fabs(r));
+        }
+        den[p] = b;
+        max_ratio[p] = m;
       }
       num[p] = a;
-      den[p] = b;
-      max_ratio[p] = m;
+      const double b = den[p];
       error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
       int candidate = static_cast<int>(p);
       for (int& slot : top) {
@@ -182,7 +209,7 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     }
     // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
     auto distortion = [&](std::size_t pu, double rep_d, double& value) FAPX_INLINE {
-      const double* ratio = &gathered_ratio_[pu * count];
+      const double* ratio = &ratios[pu * count];
       double d = 0;
       if (max_ratio[pu] * std::fabs(rep_d) < limit) {
         for (std::size_t c = 0; c < count; ++c)
@@ -337,8 +364,7 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         reps[0] = fast_rep_candidate(projected);
         reps[1] = predicted;
         reps[2] = path.rep;
-        reps[half_way] =
-            fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+        reps[half_way] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
         // Their distortions four at a time; the target's is shared by the paths.
         const std::array<double, 4> lane_rep{
             static_cast<double>(reps[0]), static_cast<double>(reps[1]),
@@ -348,8 +374,8 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
                                      std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
             limit) {
-          distortions4(&gathered_ratio_[pu * count], y.data(), step.data(), count,
-                       lane_rep.data(), lane_d.data());
+          distortions4(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
+                       lane_d.data());
           for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
         } else {
           lane_valid = 0;
@@ -372,8 +398,8 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
                                                (reps[3] == reps[2]))
                     << 3;
         }
-        bool mid_repeat = (reps[half_way] == reps[0]) | (reps[half_way] == reps[1]) |
-                          (reps[half_way] == reps[2]);
+        bool mid_repeat =
+            (reps[half_way] == reps[0]) | (reps[half_way] == reps[1]) | (reps[half_way] == reps[2]);
         if (has_target) mid_repeat |= reps[4] == reps[3];
         repeat |= static_cast<std::uint32_t>(mid_repeat) << half_way;
         open &= ~repeat;

@@ -87,7 +87,7 @@ class PacketSearch {
   std::vector<double> target_cost_;
   std::vector<std::uint8_t> target_valid_;
   std::vector<Kept> kept_;
-  std::vector<std::uint64_t> kept_key_;  // a hash of each kept candidate's state
+  std::vector<std::uint64_t> kept_key_;       // a hash of each kept candidate's state
   std::vector<std::int64_t> path_predicted_;  // per path of the previous frame
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;
@@ -101,6 +101,10 @@ class PacketSearch {
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
   std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
   std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
+  // Per region, every FAP masked: ratios [pattern x FAPs + j], sum of ratio^2, max |ratio|.
+  std::vector<std::vector<double>> full_ratio_;
+  std::vector<std::vector<double>> full_den_;
+  std::vector<std::vector<double>> full_max_ratio_;
 };
 
 }  // namespace fapx::codec
