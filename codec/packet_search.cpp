@@ -33,33 +33,8 @@ inline void track_rep_error(std::uint32_t& sum, std::int64_t error) {
 // The lambdas of the search go into each clone, built for its processor.
 #define FAPX_INLINE __attribute__((always_inline))
 
-using Doubles4 = double __attribute__((vector_size(32)));
-using Bits4 = std::int64_t __attribute__((vector_size(32)));
-
-// out[l] = the sum over c, in order, of |y[c] - round(ratio[c] x rep[l])| x step[c], for
-// four rep levels with every |ratio[c] x rep[l]| < 2^40: lane by lane the binary64
-// operations of the scalar formula (round_in_range, the sum in the order of c), so the
-// same values. x + copysign(0.5, x) is copysign(|x| + 0.5, x) (rounding is symmetric), and
-// |x| + 0.5 < 2^52 is truncated in binary64: (m + 2^52) - 2^52 rounds m to an integer
-// (ties to even), one too many when above m. The sign of x is then put back (a zero's
-// sign is lost in |y - level| anyway).
-FAPX_INLINE inline void distortions4(const double* ratio, const double* y, const double* step,
-                                     std::size_t count, const double* rep, double* out) {
-  const Doubles4 reps{rep[0], rep[1], rep[2], rep[3]};
-  const Bits4 sign = Bits4{} + std::numeric_limits<std::int64_t>::min();
-  const Bits4 one = (Bits4)(Doubles4{} + 1.0);
-  const Doubles4 two52 = Doubles4{} + 4503599627370496.0;
-  Doubles4 d{};
-  for (std::size_t c = 0; c < count; ++c) {
-    const Bits4 x = (Bits4)(ratio[c] * reps);
-    const Doubles4 m = (Doubles4)(x & ~sign) + 0.5;
-    Doubles4 n = (m + two52) - two52;
-    n = n - (Doubles4)(one & (Bits4)(n > m));
-    const Doubles4 error = y[c] - (Doubles4)((Bits4)n | (x & sign));
-    d = d + (Doubles4)((Bits4)error & ~sign) * step[c];
-  }
-  for (int l = 0; l < 4; ++l) out[l] = d[l];
-}
+// A condition as 0 or 1, to combine without branches.
+inline std::uint32_t bit(bool b) { return static_cast<std::uint32_t>(b); }
 
 }  // namespace
 
@@ -250,17 +225,17 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     // grows from a bound, so a bound that fails prunes.
     std::size_t kept = 0;
     auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
-      return (cost < q.cost) | ((cost == q.cost) & (order < q.order));
+      return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
     };
     // The worst kept candidate's price and number once the beam is full (until then +inf).
     double worst_cost = std::numeric_limits<double>::infinity();
     std::uint32_t worst_order = UINT32_MAX;
     std::size_t worst = 0;
     auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
-      return (cost < worst_cost) | ((cost == worst_cost) & (order < worst_order));
+      return bit(cost < worst_cost) | (bit(cost == worst_cost) & bit(order < worst_order));
     };
     auto same_state = [](const Kept& a, const Kept& b) FAPX_INLINE {
-      return (a.rep == b.rep) & (a.last_change == b.last_change) & (a.state == b.state);
+      return bit(a.rep == b.rep) & bit(a.last_change == b.last_change) & bit(a.state == b.state);
     };
     auto state_key = [](const Kept& e) FAPX_INLINE {
       return static_cast<std::uint64_t>(e.rep) * 0x9E3779B97F4A7C15ull +
@@ -374,8 +349,8 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
                                      std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
             limit) {
-          distortions4(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
-                       lane_d.data());
+          distortion_lanes(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
+                           lane_d.data());
           for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
         } else {
           lane_valid = 0;
@@ -387,21 +362,20 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         cost[1] = base + delta_costs[kDeltaTable] + lane_d[1];
         cost[2] = base + rep_delta_cost(reps[2] - predicted) + lane_d[2];
         cost[half_way] = base + rep_delta_cost(reps[half_way] - predicted) + lane_d[3];
-        std::uint32_t repeat = static_cast<std::uint32_t>(reps[1] == reps[0]) << 1;
-        repeat |= static_cast<std::uint32_t>((reps[2] == reps[0]) | (reps[2] == reps[1])) << 2;
+        std::uint32_t repeat = bit(reps[1] == reps[0]) << 1;
+        repeat |= (bit(reps[2] == reps[0]) | bit(reps[2] == reps[1])) << 2;
         if (has_target) {
           reps[3] = f.target[rep_i];
           double d = 0;
           open |= static_cast<std::uint32_t>(target_cost(pu, d)) << 3;
           cost[3] = base + rep_delta_cost(reps[3] - predicted) + d;
-          repeat |= static_cast<std::uint32_t>((reps[3] == reps[0]) | (reps[3] == reps[1]) |
-                                               (reps[3] == reps[2]))
+          repeat |= (bit(reps[3] == reps[0]) | bit(reps[3] == reps[1]) | bit(reps[3] == reps[2]))
                     << 3;
         }
-        bool mid_repeat =
-            (reps[half_way] == reps[0]) | (reps[half_way] == reps[1]) | (reps[half_way] == reps[2]);
-        if (has_target) mid_repeat |= reps[4] == reps[3];
-        repeat |= static_cast<std::uint32_t>(mid_repeat) << half_way;
+        std::uint32_t mid_repeat = bit(reps[half_way] == reps[0]) | bit(reps[half_way] == reps[1]) |
+                                   bit(reps[half_way] == reps[2]);
+        if (has_target) mid_repeat |= bit(reps[4] == reps[3]);
+        repeat |= mid_repeat << half_way;
         open &= ~repeat;
       }
       for (std::size_t r = 0; r < rep_count; ++r)

@@ -1,10 +1,14 @@
 // Rounding shortcuts of the encoder's searches (region_search, packet_search): candidates
-// only, never what the bitstream's levels are computed with (those use round_level()).
+// and prices only, never what the bitstream's levels are computed with (those use
+// round_level()).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 
 #include "codec/wire.h"
 
@@ -21,6 +25,36 @@ inline std::int64_t fast_rep_candidate(double value) {
 // (x + 0.5 and x - 0.5 round symmetrically), without a branch on the sign.
 inline std::int64_t round_in_range(double x) {
   return static_cast<std::int64_t>(x + std::copysign(0.5, x));
+}
+
+// out[l] = the sum over c, in order, of |y[c] - round(ratio[c] x rep[l])| x step[c] for four
+// rep levels, each |ratio[c] x rep[l]| < 2^40 (checked by the caller): the packet search's
+// distortion. Lane by lane these are the binary64 operations of the scalar formula
+// (round_in_range, then the sum in the order of c), so the values are the same bits:
+// x + copysign(0.5, x) is copysign(|x| + 0.5, x) (rounding is symmetric), and m = |x| + 0.5
+// < 2^52 is truncated in binary64, (m + 2^52) - 2^52 being m rounded to an integer (ties to
+// even), one too many when above m; the sign of x is then put back (a zero's sign is lost
+// in |y - level|). Generic vectors: two SSE2 halves on plain x86-64, one AVX2 register in
+// a function built for it (packet_search.cpp's clone), inlined into its caller.
+__attribute__((always_inline)) inline void distortion_lanes(const double* ratio, const double* y,
+                                                            const double* step, std::size_t count,
+                                                            const double* rep, double* out) {
+  using Doubles4 = double __attribute__((vector_size(32)));
+  using Bits4 = std::int64_t __attribute__((vector_size(32)));
+  const Doubles4 reps{rep[0], rep[1], rep[2], rep[3]};
+  const Bits4 sign = Bits4{} + std::numeric_limits<std::int64_t>::min();
+  const Bits4 one = (Bits4)(Doubles4{} + 1.0);
+  const Doubles4 two52 = Doubles4{} + 4503599627370496.0;
+  Doubles4 d{};
+  for (std::size_t c = 0; c < count; ++c) {
+    const Bits4 x = (Bits4)(ratio[c] * reps);
+    const Doubles4 m = (Doubles4)(x & ~sign) + 0.5;
+    Doubles4 n = (m + two52) - two52;
+    n = n - (Doubles4)(one & (Bits4)(n > m));
+    const Doubles4 error = y[c] - (Doubles4)((Bits4)n | (x & sign));
+    d = d + (Doubles4)((Bits4)error & ~sign) * step[c];
+  }
+  std::memcpy(out, &d, sizeof d);
 }
 
 }  // namespace fapx::codec

@@ -7,7 +7,9 @@
 #include <array>
 #include <bitset>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,7 @@
 #include "codec/encoder.h"
 #include "codec/packet_search.h"
 #include "codec/region_search.h"
+#include "codec/search_rounding.h"
 #include "codec_test_support.h"
 #include "common/test_data.h"
 #include "core/error.h"
@@ -22,6 +25,62 @@
 
 namespace fapx {
 namespace {
+
+// The packet search prices four rep levels at once (distortion_lanes): every lane must be
+// the scalar formula's value to the bit, on ties of the rounding (x.5 both signs), zeros,
+// negative ratios, and levels near the 2^40 limit.
+double scalar_distortion(const std::vector<double>& ratio, const std::vector<double>& y,
+                         const std::vector<double>& step, double rep) {
+  double d = 0;
+  for (std::size_t c = 0; c < ratio.size(); ++c) {
+    const double x = ratio[c] * rep;
+    const auto level = static_cast<std::int64_t>(x + std::copysign(0.5, x));
+    d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
+  }
+  return d;
+}
+
+TEST(PacketSearch, DistortionLanesAreTheScalarFormulaToTheBit) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::size_t ties = 0, compared = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const std::size_t count = 1 + static_cast<std::size_t>(rng() % 12);
+    std::vector<double> ratio(count), y(count), step(count);
+    const int kind = trial % 4;
+    for (std::size_t c = 0; c < count; ++c) {
+      // Halves and quarters make x.5 products; some ratios are zero or negative.
+      ratio[c] = kind == 0   ? 0.5 * static_cast<double>(static_cast<int>(rng() % 9) - 4)
+                 : kind == 1 ? 0.25 * static_cast<double>(static_cast<int>(rng() % 17) - 8)
+                             : 2.0 * unit(rng);
+      y[c] = kind == 3 ? 1e9 * unit(rng) : 200.0 * unit(rng);
+      step[c] = 0.5 + std::fabs(unit(rng)) * 4;
+    }
+    double largest = 0;
+    for (double r : ratio) largest = std::max(largest, std::fabs(r));
+    std::array<double, 4> rep{};
+    for (double& r : rep) {
+      const double scale = kind == 3 && largest > 0 ? 0.999 * std::ldexp(1.0, 40) / largest : 300.0;
+      r = std::round(scale * unit(rng));
+    }
+    if (trial % 7 == 0) rep[1] = -rep[0];
+    if (trial % 11 == 0) rep[2] = 0;
+    std::array<double, 4> lanes{};
+    codec::distortion_lanes(ratio.data(), y.data(), step.data(), count, rep.data(), lanes.data());
+    for (std::size_t l = 0; l < 4; ++l) {
+      for (std::size_t c = 0; c < count; ++c) {
+        const double x = ratio[c] * rep[l];
+        ties += x != 0 && x - std::trunc(x) == std::copysign(0.5, x);
+      }
+      const double expected = scalar_distortion(ratio, y, step, rep[l]);
+      ASSERT_EQ(std::memcmp(&lanes[l], &expected, sizeof expected), 0)
+          << "trial " << trial << " lane " << l << ": " << lanes[l] << " against " << expected;
+      ++compared;
+    }
+  }
+  EXPECT_GT(ties, 1000u);
+  EXPECT_EQ(compared, 80000u);
+}
 
 // The packet search minimises bits + lambda x |error| over a whole packet, with prices
 // that ignore the models' adaptation: on generated tracks and on the real 25 fps ones
