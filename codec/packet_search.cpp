@@ -216,13 +216,12 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
                  : int_cost_q8(models.rep_delta, delta);
     };
 
-    // The cheapest candidates, one per (pattern, rep, velocity) state, unordered: kept_[0,
-    // kept). Paths are kept in order of (price, number): the first found among equal
-    // prices first. Candidates are numbered in the order of a plain loop over paths,
-    // patterns and reps (order = path x 32 + pattern slot x 8 + rep slot); the kept set
-    // is then the same whatever order the candidates are priced in, so the likely cheapest
-    // are priced first, and their price prunes the rest sooner. Every price below only
-    // grows from a bound, so a bound that fails prunes.
+    // The cheapest candidates, one per (pattern, rep, velocity) state, kept_[0, kept) in
+    // order of (price, number): the first found among equal prices first. Candidates are numbered
+    // in the order of a plain loop over paths, patterns and reps (order = path x 32 + pattern slot
+    // x 8 + rep slot); the kept set is then the same whatever order the candidates are priced in,
+    // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
+    // below only grows from a bound, so a bound that fails prunes.
     std::size_t kept = 0;
     auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
       return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
@@ -230,7 +229,6 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     // The worst kept candidate's price and number once the beam is full (until then +inf).
     double worst_cost = std::numeric_limits<double>::infinity();
     std::uint32_t worst_order = UINT32_MAX;
-    std::size_t worst = 0;
     auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
       return bit(cost < worst_cost) | (bit(cost == worst_cost) & bit(order < worst_order));
     };
@@ -242,20 +240,10 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
              static_cast<std::uint64_t>(e.last_change) * 0xC2B2AE3D27D4EB4Full +
              static_cast<std::uint64_t>(e.state);
     };
-    // The worst of a full beam, found without a branch per entry.
-    auto find_worst = [&]() FAPX_INLINE {
-      std::size_t w = 0;
-      for (std::size_t q = 1; q < kept; ++q) {
-        const bool later = before(kept_[w].cost, kept_[w].order, kept_[q]);
-        w ^= (w ^ q) & (std::size_t{0} - static_cast<std::size_t>(later));
-      }
-      worst = w;
-      worst_cost = kept_[w].cost;
-      worst_order = kept_[w].order;
-    };
     // A candidate that could_keep(): it replaces its state's kept one when it comes before
-    // it, else takes the place of the worst of a full beam. The state is looked up by a
-    // hash of it (kept_key_), then compared in full.
+    // it, else takes its place in order, the worst of a full beam dropped: the entries after
+    // it move down by one, up to the replaced or dropped one. The state is looked up by a
+    // hash of it (kept_key_, in the same order), then compared in full.
     auto offer = [&](const Kept& next) FAPX_INLINE {
       const std::uint64_t key = state_key(next);
       std::size_t match = kept;
@@ -274,17 +262,28 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         for (std::size_t q = 0; q < kept && match == kept; ++q)
           if (same_state(kept_[q], next)) match = q;
       }
+      std::size_t end = match;  // the slot freed: the replaced entry's, or the last
       if (match < kept) {
         if (!before(next.cost, next.order, kept_[match])) return;
-        kept_[match] = next;  // the same state, cheaper: the worst changes only if it was it
-        if (kept == beam_ && match == worst) find_worst();
-        return;
+      } else if (kept < beam_) {
+        end = kept++;
+      } else {
+        end = kept - 1;
       }
-      std::size_t at = worst;
-      if (kept < beam_) at = kept++;
+      // Its place: after every kept entry that comes before it (counted, not searched).
+      std::size_t at = 0;
+      for (std::size_t q = 0; q < end; ++q)
+        at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
+      for (std::size_t q = end; q > at; --q) {
+        kept_[q] = kept_[q - 1];
+        kept_key_[q] = kept_key_[q - 1];
+      }
       kept_[at] = next;
       kept_key_[at] = key;
-      if (kept == beam_) find_worst();
+      if (kept == beam_) {
+        worst_cost = kept_[kept - 1].cost;
+        worst_order = kept_[kept - 1].order;
+      }
     };
     // Path h of the previous frame continued with (pattern, rep): its velocity state.
     auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
@@ -410,10 +409,8 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         if (could_keep(from[h].cost, order)) offer(candidate(h, 0, 0, from[h].cost, order));
       }
     }
-    // The kept candidates in order of (price, number) become this frame's paths, their
+    // The kept candidates, in order of (price, number), become this frame's paths, their
     // velocity state carried as advance_state() carries the coder's.
-    std::sort(kept_.begin(), kept_.begin() + static_cast<long>(kept),
-              [&](const Kept& a, const Kept& b) { return before(a.cost, a.order, b); });
     std::vector<Path>& next_paths = paths_[layer];
     next_paths.resize(kept);
     for (std::size_t q = 0; q < kept; ++q) {
