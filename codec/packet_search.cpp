@@ -223,6 +223,10 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
     // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
     // below only grows from a bound, so a bound that fails prunes.
     std::size_t kept = 0;
+    for (std::size_t q = 0; q < beam_; ++q) {
+      kept_[q].cost = std::numeric_limits<double>::infinity();  // unused: after any candidate
+      kept_[q].order = UINT32_MAX;
+    }
     auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
       return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
     };
@@ -248,9 +252,12 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
       const std::uint64_t key = state_key(next);
       std::size_t match = kept;
       if (beam_ <= 64) {
+        // Over the whole beam (a constant count: no branch to mispredict), the unused
+        // entries masked off.
         std::uint64_t hits = 0;
-        for (std::size_t q = 0; q < kept; ++q)
+        for (std::size_t q = 0; q < beam_; ++q)
           hits |= static_cast<std::uint64_t>(kept_key_[q] == key) << q;
+        hits &= kept == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kept) - 1;
         for (; hits != 0; hits &= hits - 1) {
           const auto q = static_cast<std::size_t>(std::countr_zero(hits));
           if (same_state(kept_[q], next)) {
@@ -270,9 +277,11 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
       } else {
         end = kept - 1;
       }
-      // Its place: after every kept entry that comes before it (counted, not searched).
+      // Its place: after every kept entry that comes before it (counted, not searched). The
+      // count may run over the whole beam: the entries from end on come after it (the
+      // replaced or dropped one, those after it, and unused ones priced +inf).
       std::size_t at = 0;
-      for (std::size_t q = 0; q < end; ++q)
+      for (std::size_t q = 0; q < beam_; ++q)
         at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
       for (std::size_t q = end; q > at; --q) {
         kept_[q] = kept_[q - 1];
@@ -315,26 +324,22 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
       std::array<std::int64_t, 5> reps{};
       std::array<double, 5> cost{};
       std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
-      std::size_t rep_count = 0;
       if (intra) {
         // round(R*) and the target (no prediction yet).
         reps[0] = fast_rep_candidate(projected);
         double d = 0;
         open = static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), d));
         cost[0] = base + int_cost_q8(models.rep_intra[pu], reps[0]) + d;
-        rep_count = 1;
         if (has_target) {
           reps[1] = f.target[rep_i];
           if (reps[1] != reps[0] && target_cost(pu, d)) open |= 2;
           cost[1] = base + int_cost_q8(models.rep_intra[pu], reps[1]) + d;
-          rep_count = 2;
         }
       } else {
         // round(R*), the path's prediction and previous level, the target, and half way
         // from the prediction to R* (1/4 and 3/4 too, as frame by frame, measured: no
         // better rate at the same error, 20% slower).
         const std::size_t half_way = has_target ? 4 : 3;
-        rep_count = half_way + 1;
         reps[0] = fast_rep_candidate(projected);
         reps[1] = predicted;
         reps[2] = path.rep;
@@ -377,8 +382,10 @@ FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
         repeat |= mid_repeat << half_way;
         open &= ~repeat;
       }
-      for (std::size_t r = 0; r < rep_count; ++r)
-        open &= ~(static_cast<std::uint32_t>(!(cost[r] <= worst_cost)) << r);
+      // The slots past the last rep level are not open: their prices need no test.
+      open &= bit(cost[0] <= worst_cost) | bit(cost[1] <= worst_cost) << 1 |
+              bit(cost[2] <= worst_cost) << 2 | bit(cost[3] <= worst_cost) << 3 |
+              bit(cost[4] <= worst_cost) << 4;
       for (; open != 0; open &= open - 1) {
         const auto r = static_cast<std::size_t>(std::countr_zero(open));
         const auto order = static_cast<std::uint32_t>(order0 + r);
