@@ -1,6 +1,7 @@
 #include "codec/packet_search.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -21,70 +22,36 @@ inline void track_rep_error(std::uint32_t& sum, std::int64_t error) {
   sum = static_cast<std::uint32_t>(sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20));
 }
 
+// The search is built twice, for AVX2 (picked at load time where the processor has it:
+// GCC, no sanitizer, an ifunc) and for plain x86-64; both compute the same values.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FAPX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FAPX_VECTOR_CLONES
+#endif
+// The lambdas of the search go into each clone, built for its processor.
+#define FAPX_INLINE __attribute__((always_inline))
+
+// A condition as 0 or 1, to combine without branches.
+inline std::uint32_t bit(bool b) { return static_cast<std::uint32_t>(b); }
+
 }  // namespace
-
-// Distortions of the (pattern, rep) pairs of one frame and region, priced once each. A
-// slot is used when its stamp is the current one, so starting a frame costs nothing.
-class PacketSearch::DistortionCache {
- public:
-  void clear() {
-    if (++stamp_ == 0) {
-      used_.fill(0);
-      stamp_ = 1;
-    }
-  }
-  // The slot of (pattern, rep): found (its value is there) or the free one to store into.
-  std::size_t slot(int pattern, std::int64_t rep, bool& found) const {
-    std::size_t s = slot_of(pattern, rep);
-    for (std::size_t n = 0; n < kSlots; ++n, s = (s + 1) % kSlots) {
-      if (used_[s] != stamp_) break;
-      if (pattern_[s] == pattern && rep_[s] == rep) {
-        found = true;
-        return s;
-      }
-    }
-    found = false;
-    return s;
-  }
-  double value(std::size_t s) const { return value_[s]; }
-  // valid: false when the pair cannot be coded (a level out of range).
-  bool valid(std::size_t s) const { return valid_[s]; }
-  void store(std::size_t s, int pattern, std::int64_t rep, bool valid, double value) {
-    if (used_[s] == stamp_) return;  // full (never with the few pairs of a frame)
-    used_[s] = stamp_;
-    pattern_[s] = pattern;
-    rep_[s] = rep;
-    valid_[s] = valid;
-    value_[s] = value;
-  }
-
- private:
-  static constexpr std::size_t kSlots = 256;
-  static std::size_t slot_of(int pattern, std::int64_t rep) {
-    const auto h = static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull +
-                   static_cast<std::uint64_t>(pattern) * 0xC2B2AE3D27D4EB4Full;
-    return static_cast<std::size_t>(h >> 56);
-  }
-  std::uint32_t stamp_ = 0;
-  std::array<std::uint32_t, kSlots> used_{};
-  std::array<int, kSlots> pattern_{};
-  std::array<std::int64_t, kSlots> rep_{};
-  std::array<bool, kSlots> valid_{};
-  std::array<double, kSlots> value_{};
-};
 
 PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lambda,
                            std::size_t beam)
     : params_(&params),
       lambda_q8_(patterns_only_lambda * 256.0),
       beam_(std::max<std::size_t>(beam, 1)),
-      start_(1),
-      cache_(std::make_unique<DistortionCache>()) {
+      start_(1) {
   // The prices never change (the models as every packet starts them): tabled once.
   pattern_cost_.resize(params.regions.size());
   delta_cost_.resize(params.regions.size());
   delta_floor_.resize(params.regions.size());
   rep_fap_index_.resize(params.regions.size());
+  full_ratio_.resize(params.regions.size());
+  full_den_.resize(params.regions.size());
+  full_max_ratio_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -98,6 +65,18 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
     for (std::int64_t v = -kDeltaTable; v <= kDeltaTable; ++v)
       delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
     delta_floor_[k] = int_cost_floor_q8(models.rep_delta);
+    // The ratios, their sums of squares and largest magnitudes when every FAP of the region
+    // is masked (the sums as a layer with a partial mask forms them).
+    full_ratio_[k].clear();
+    full_den_[k].assign(n, 0);
+    full_max_ratio_[k].assign(n, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (double r : region.patterns[p].ratio) {
+        full_ratio_[k].push_back(r);
+        full_den_[k][p] += r * r;
+        full_max_ratio_[k][p] = std::max(full_max_ratio_[k][p], std::fabs(r));
+      }
+    }
     rep_fap_index_[k].resize(n);
     for (std::size_t p = 0; p < n; ++p)
       rep_fap_index_[k][p] = fap_index(region.patterns[p].rep_fap);
@@ -122,14 +101,13 @@ void PacketSearch::solve() {
   for (std::size_t k = 0; k < params_->regions.size(); ++k) solve_region(k);
 }
 
-void PacketSearch::solve_region(std::size_t k) {
+FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
   const RegionTable& region = params_->regions[k];
   const std::size_t patterns = region.patterns.size();
   if (patterns == 0) return;
   const RegionModels& models = params_->initial.region[k];
   active_frames_.clear();
   if (paths_.size() < frames_) paths_.resize(frames_);
-  DistortionCache& cache = *cache_;
   std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
   std::array<std::size_t, kFapCount> fap_j{};
   std::array<double, kFapCount> y{}, step{};
@@ -137,6 +115,16 @@ void PacketSearch::solve_region(std::size_t k) {
   gathered_ratio_.resize(patterns * region.faps.size());
   const double limit = static_cast<double>(wire::kMaxLevel);
   const std::vector<std::size_t>& rep_fap_index = rep_fap_index_[k];
+  const std::uint32_t* pattern_costs = pattern_cost_[k].data();
+  const std::uint32_t* delta_costs = delta_cost_[k].data();
+  if (target_stamp_.size() < patterns) {
+    target_stamp_.resize(patterns, 0);
+    target_cost_.resize(patterns);
+    target_valid_.resize(patterns);
+  }
+  if (kept_.size() < beam_) kept_.resize(beam_);
+  if (kept_key_.size() < beam_) kept_key_.resize(beam_);
+  if (path_predicted_.size() < beam_) path_predicted_.resize(beam_);
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
     if (!region_active(region, f.mask)) continue;
@@ -145,7 +133,6 @@ void PacketSearch::solve_region(std::size_t k) {
     const bool intra = t == 0;
     // No rep_level costs less than this (intra: no floor kept).
     const std::uint32_t rep_floor = intra ? 0 : delta_floor_[k];
-    const std::uint32_t* pattern_costs = pattern_cost_[k].data();
 
     std::size_t count = 0;
     double sum_y2 = 0;
@@ -159,21 +146,33 @@ void PacketSearch::solve_region(std::size_t k) {
       ++count;
     }
     // Projections on every pattern; the three of least error are tried on every path.
+    // With every FAP of the region masked, the ratios and their sums are the tabled ones.
+    const bool all_faps = count == region.faps.size();
+    const double* ratios = all_faps ? full_ratio_[k].data() : gathered_ratio_.data();
     std::array<int, 3> top{-1, -1, -1};
     for (std::size_t p = 0; p < patterns; ++p) {
-      const std::vector<double>& ratio = region.patterns[p].ratio;
-      double* gathered = &gathered_ratio_[p * count];
-      double a = 0, b = 0, m = 0;
-      for (std::size_t c = 0; c < count; ++c) {
-        const double r = ratio[fap_j[c]];
-        gathered[c] = r;
-        a += r * y[c];
-        b += r * r;
-        m = std::max(m, std::fabs(r));
+      const double* ratio = &ratios[p * count];
+      double a = 0;
+      if (all_faps) {
+        for (std::size_t c = 0; c < count; ++c) a += ratio[c] * y[c];
+        den[p] = full_den_[k][p];
+        max_ratio[p] = full_max_ratio_[k][p];
+      } else {
+        const std::vector<double>& pattern_ratio = region.patterns[p].ratio;
+        double* gathered = &gathered_ratio_[p * count];
+        double b = 0, m = 0;
+        for (std::size_t c = 0; c < count; ++c) {
+          const double r = pattern_ratio[fap_j[c]];
+          gathered[c] = r;
+          a += r * y[c];
+          b += r * r;
+          m = std::max(m, std::fabs(r));
+        }
+        den[p] = b;
+        max_ratio[p] = m;
       }
       num[p] = a;
-      den[p] = b;
-      max_ratio[p] = m;
+      const double b = den[p];
       error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
       int candidate = static_cast<int>(p);
       for (int& slot : top) {
@@ -183,9 +182,9 @@ void PacketSearch::solve_region(std::size_t k) {
         if (candidate < 0) break;
       }
     }
-    cache.clear();
-    auto distortion = [&](std::size_t pu, double rep_d, double& value) {
-      const double* ratio = &gathered_ratio_[pu * count];
+    // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
+    auto distortion = [&](std::size_t pu, double rep_d, double& value) FAPX_INLINE {
+      const double* ratio = &ratios[pu * count];
       double d = 0;
       if (max_ratio[pu] * std::fabs(rep_d) < limit) {
         for (std::size_t c = 0; c < count; ++c)
@@ -200,89 +199,117 @@ void PacketSearch::solve_region(std::size_t k) {
       value = d * lambda_q8_;
       return true;
     };
-
-    // The cheapest paths, one per (pattern, rep, velocity) state, in order of price (the
-    // first found among equals first).
-    std::vector<Path>& kept = paths_[layer];
-    kept.clear();
-    // Whether a path of price cost would be kept: below the worst kept when the beam is
-    // full. Every price below only grows from a bound, so a bound that fails prunes.
-    // Candidates are numbered in the order of a plain loop over paths, patterns and reps
-    // (order = path x 32 + pattern slot x 8 + rep slot), and kept in order of (price,
-    // number): the first found among equal prices first. The kept set and its order are
-    // then the same whatever order the candidates are priced in, so the likely cheapest
-    // are priced first, and their price prunes the rest sooner.
-    auto before = [](double cost, std::uint32_t order, const Path& q) {
-      return cost < q.cost || (cost == q.cost && order < q.order);
+    // Per pattern, the distortion at its rep FAP's target: the same on every path.
+    ++layer_stamp_;
+    auto target_cost = [&](std::size_t pu, double& value) FAPX_INLINE {
+      if (target_stamp_[pu] != layer_stamp_) {
+        target_stamp_[pu] = layer_stamp_;
+        const std::int64_t rep = f.target[rep_fap_index[pu]];
+        target_valid_[pu] = distortion(pu, static_cast<double>(rep), target_cost_[pu]);
+      }
+      value = target_cost_[pu];
+      return target_valid_[pu] != 0;
     };
-    // Whether a candidate of price cost (or of a bound of it) could be kept.
-    // The worst kept path's price and number once the beam is full (until then +inf).
+    auto rep_delta_cost = [&](std::int64_t delta) FAPX_INLINE {
+      return delta >= -kDeltaTable && delta <= kDeltaTable
+                 ? delta_costs[static_cast<std::size_t>(delta + kDeltaTable)]
+                 : int_cost_q8(models.rep_delta, delta);
+    };
+
+    // The cheapest candidates, one per (pattern, rep, velocity) state, kept_[0, kept) in
+    // order of (price, number): the first found among equal prices first. Candidates are numbered
+    // in the order of a plain loop over paths, patterns and reps (order = path x 32 + pattern slot
+    // x 8 + rep slot); the kept set is then the same whatever order the candidates are priced in,
+    // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
+    // below only grows from a bound, so a bound that fails prunes.
+    std::size_t kept = 0;
+    for (std::size_t q = 0; q < beam_; ++q) {
+      kept_[q].cost = std::numeric_limits<double>::infinity();  // unused: after any candidate
+      kept_[q].order = UINT32_MAX;
+    }
+    auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
+      return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
+    };
+    // The worst kept candidate's price and number once the beam is full (until then +inf).
     double worst_cost = std::numeric_limits<double>::infinity();
     std::uint32_t worst_order = UINT32_MAX;
-    auto could_keep = [&](double cost, std::uint32_t order) {
-      return cost < worst_cost || (cost == worst_cost && order < worst_order);
+    auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
+      return bit(cost < worst_cost) | (bit(cost == worst_cost) & bit(order < worst_order));
     };
-    // next (could_keep holds) replaces its state's kept path when it comes before it, else
-    // takes its place in order, the worst of a full beam dropped: the paths after it move
-    // down by one, up to the replaced or dropped one.
-    auto offer = [&](const Path& next) {
-      std::size_t end = kept.size();  // the slot freed: the replaced path's, or a new one
-      for (std::size_t q = 0; q < kept.size(); ++q) {
-        const Path& other = kept[q];
-        if (other.rep != next.rep || other.pattern != next.pattern ||
-            other.last_change != next.last_change || other.have_change != next.have_change)
-          continue;
-        if (!before(next.cost, next.order, other)) return;
-        end = q;
-        break;
+    auto same_state = [](const Kept& a, const Kept& b) FAPX_INLINE {
+      return bit(a.rep == b.rep) & bit(a.last_change == b.last_change) & bit(a.state == b.state);
+    };
+    auto state_key = [](const Kept& e) FAPX_INLINE {
+      return static_cast<std::uint64_t>(e.rep) * 0x9E3779B97F4A7C15ull +
+             static_cast<std::uint64_t>(e.last_change) * 0xC2B2AE3D27D4EB4Full +
+             static_cast<std::uint64_t>(e.state);
+    };
+    // A candidate that could_keep(): it replaces its state's kept one when it comes before
+    // it, else takes its place in order, the worst of a full beam dropped: the entries after
+    // it move down by one, up to the replaced or dropped one. The state is looked up by a
+    // hash of it (kept_key_, in the same order), then compared in full.
+    auto offer = [&](const Kept& next) FAPX_INLINE {
+      const std::uint64_t key = state_key(next);
+      std::size_t match = kept;
+      if (beam_ <= 64) {
+        // Over the whole beam (a constant count: no branch to mispredict), the unused
+        // entries masked off.
+        std::uint64_t hits = 0;
+        for (std::size_t q = 0; q < beam_; ++q)
+          hits |= static_cast<std::uint64_t>(kept_key_[q] == key) << q;
+        hits &= kept == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kept) - 1;
+        for (; hits != 0; hits &= hits - 1) {
+          const auto q = static_cast<std::size_t>(std::countr_zero(hits));
+          if (same_state(kept_[q], next)) {
+            match = q;
+            break;
+          }
+        }
+      } else {
+        for (std::size_t q = 0; q < kept && match == kept; ++q)
+          if (same_state(kept_[q], next)) match = q;
       }
-      if (end == kept.size()) {
-        if (kept.size() < beam_)
-          kept.emplace_back();
-        else
-          end = kept.size() - 1;
+      std::size_t end = match;  // the slot freed: the replaced entry's, or the last
+      if (match < kept) {
+        if (!before(next.cost, next.order, kept_[match])) return;
+      } else if (kept < beam_) {
+        end = kept++;
+      } else {
+        end = kept - 1;
       }
-      std::size_t at = end;
-      while (at > 0 && before(next.cost, next.order, kept[at - 1])) {
-        kept[at] = kept[at - 1];
-        --at;
+      // Its place: after every kept entry that comes before it (counted, not searched). The
+      // count may run over the whole beam: the entries from end on come after it (the
+      // replaced or dropped one, those after it, and unused ones priced +inf).
+      std::size_t at = 0;
+      for (std::size_t q = 0; q < beam_; ++q)
+        at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
+      for (std::size_t q = end; q > at; --q) {
+        kept_[q] = kept_[q - 1];
+        kept_key_[q] = kept_key_[q - 1];
       }
-      kept[at] = next;
-      if (kept.size() == beam_) {
-        worst_cost = kept.back().cost;
-        worst_order = kept.back().order;
+      kept_[at] = next;
+      kept_key_[at] = key;
+      if (kept == beam_) {
+        worst_cost = kept_[kept - 1].cost;
+        worst_order = kept_[kept - 1].order;
       }
     };
-    // Path h of the previous frame continued with (pattern, rep) at a total price of cost,
-    // its velocity state carried as advance_state() carries the coder's.
-    auto extend = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
-                      std::uint32_t order) {
+    // Path h of the previous frame continued with (pattern, rep): its velocity state.
+    auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
+                         std::uint32_t order) FAPX_INLINE {
       const Path& path = from[h];
-      Path next = path;
+      Kept next;
       next.cost = cost;
       next.order = order;
-      next.pattern = pattern;
-      next.rep = rep;
-      next.predicted = path.rep + rep_velocity_of(path);
       next.parent = static_cast<std::uint32_t>(h);
-      if (!intra && path.pattern >= 0) {
-        const std::int64_t change = rep - path.rep;
-        track_rep_error(next.err_hold, change);
-        if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
-        next.last_change = change;
-        next.have_change = true;
-      }
+      next.rep = rep;
+      const bool change = !intra && path.pattern >= 0;
+      next.last_change = change ? rep - path.rep : path.last_change;
+      next.state = pattern * 2 + static_cast<int>(change || path.have_change);
       return next;
     };
-    // The patterns tried on path h: the three best projections and the path's own.
-    auto tried_of = [&](const Path& path) {
-      std::array<int, 4> tried{top[0], top[1], top[2], -1};
-      if (path.pattern >= 0 && std::find(top.begin(), top.end(), path.pattern) == top.end())
-        tried[3] = path.pattern;
-      return tried;
-    };
     // Prices the reps of pattern slot s on path h.
-    auto expand = [&](std::size_t h, std::size_t s, int p) {
+    auto expand = [&](std::size_t h, std::size_t s, int p) FAPX_INLINE {
       const Path& path = from[h];
       const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
       const auto pu = static_cast<std::size_t>(p);
@@ -290,72 +317,126 @@ void PacketSearch::solve_region(std::size_t k) {
           pattern_costs[static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
       const double base = path.cost + pattern_cost;
       if (!could_keep(base + rep_floor, order0)) return;
-      const std::int64_t predicted = path.rep + rep_velocity_of(path);
+      const std::int64_t predicted = path_predicted_[h];
       const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
-      std::array<std::int64_t, 8> reps{};
-      std::size_t rep_count = 0;
-      reps[rep_count++] = fast_rep_candidate(projected);
-      if (!intra) {
-        reps[rep_count++] = predicted;
-        reps[rep_count++] = path.rep;
-      }
       const std::size_t rep_i = rep_fap_index[pu];
-      if (f.mask.test(rep_i)) reps[rep_count++] = f.target[rep_i];
-      // Half way from the prediction to the projection (1/4 and 3/4 too, as frame by
-      // frame, measured: no better rate at the same error, 20% slower).
-      if (!intra)
-        reps[rep_count++] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
-      for (std::size_t r = 0; r < rep_count; ++r) {
-        const std::int64_t rep = reps[r];
-        if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), rep) !=
-            reps.begin() + static_cast<long>(r))
-          continue;
-        const auto order = static_cast<std::uint32_t>(order0 + r);
-        const std::int64_t delta = rep - predicted;
-        const std::uint32_t rep_cost =
-            intra ? int_cost_q8(models.rep_intra[pu], rep)
-            : delta >= -kDeltaTable && delta <= kDeltaTable
-                ? delta_cost_[k][static_cast<std::size_t>(delta + kDeltaTable)]
-                : int_cost_q8(models.rep_delta, delta);
-        const double bits = base + rep_cost;
-        if (!could_keep(bits, order)) continue;
-        bool found = false;
-        const std::size_t slot = cache.slot(p, rep, found);
+      const bool has_target = f.mask.test(rep_i);
+      std::array<std::int64_t, 5> reps{};
+      std::array<double, 5> cost{};
+      std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
+      if (intra) {
+        // round(R*) and the target (no prediction yet).
+        reps[0] = fast_rep_candidate(projected);
         double d = 0;
-        if (found) {
-          if (!cache.valid(slot)) continue;
-          d = cache.value(slot);
-        } else {
-          const bool valid = distortion(pu, static_cast<double>(rep), d);
-          cache.store(slot, p, rep, valid, d);
-          if (!valid) continue;
+        open = static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), d));
+        cost[0] = base + int_cost_q8(models.rep_intra[pu], reps[0]) + d;
+        if (has_target) {
+          reps[1] = f.target[rep_i];
+          if (reps[1] != reps[0] && target_cost(pu, d)) open |= 2;
+          cost[1] = base + int_cost_q8(models.rep_intra[pu], reps[1]) + d;
         }
-        if (!could_keep(bits + d, order)) continue;
-        offer(extend(h, p, rep, bits + d, order));
+      } else {
+        // round(R*), the path's prediction and previous level, the target, and half way
+        // from the prediction to R* (1/4 and 3/4 too, as frame by frame, measured: no
+        // better rate at the same error, 20% slower).
+        const std::size_t half_way = has_target ? 4 : 3;
+        reps[0] = fast_rep_candidate(projected);
+        reps[1] = predicted;
+        reps[2] = path.rep;
+        reps[half_way] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+        // Their distortions four at a time; the target's is shared by the paths.
+        const std::array<double, 4> lane_rep{
+            static_cast<double>(reps[0]), static_cast<double>(reps[1]),
+            static_cast<double>(reps[2]), static_cast<double>(reps[half_way])};
+        std::array<double, 4> lane_d{};
+        std::uint32_t lane_valid = 0xF;
+        if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
+                                     std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
+            limit) {
+          distortion_lanes(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
+                           lane_d.data());
+          for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
+        } else {
+          lane_valid = 0;
+          for (std::size_t l = 0; l < 4; ++l)
+            lane_valid |= static_cast<std::uint32_t>(distortion(pu, lane_rep[l], lane_d[l])) << l;
+        }
+        open = (lane_valid & 7) | (lane_valid >> 3) << half_way;
+        cost[0] = base + rep_delta_cost(reps[0] - predicted) + lane_d[0];
+        cost[1] = base + delta_costs[kDeltaTable] + lane_d[1];
+        cost[2] = base + rep_delta_cost(reps[2] - predicted) + lane_d[2];
+        cost[half_way] = base + rep_delta_cost(reps[half_way] - predicted) + lane_d[3];
+        std::uint32_t repeat = bit(reps[1] == reps[0]) << 1;
+        repeat |= (bit(reps[2] == reps[0]) | bit(reps[2] == reps[1])) << 2;
+        if (has_target) {
+          reps[3] = f.target[rep_i];
+          double d = 0;
+          open |= static_cast<std::uint32_t>(target_cost(pu, d)) << 3;
+          cost[3] = base + rep_delta_cost(reps[3] - predicted) + d;
+          repeat |= (bit(reps[3] == reps[0]) | bit(reps[3] == reps[1]) | bit(reps[3] == reps[2]))
+                    << 3;
+        }
+        std::uint32_t mid_repeat = bit(reps[half_way] == reps[0]) | bit(reps[half_way] == reps[1]) |
+                                   bit(reps[half_way] == reps[2]);
+        if (has_target) mid_repeat |= bit(reps[4] == reps[3]);
+        repeat |= mid_repeat << half_way;
+        open &= ~repeat;
+      }
+      // The slots past the last rep level are not open: their prices need no test.
+      open &= bit(cost[0] <= worst_cost) | bit(cost[1] <= worst_cost) << 1 |
+              bit(cost[2] <= worst_cost) << 2 | bit(cost[3] <= worst_cost) << 3 |
+              bit(cost[4] <= worst_cost) << 4;
+      for (; open != 0; open &= open - 1) {
+        const auto r = static_cast<std::size_t>(std::countr_zero(open));
+        const auto order = static_cast<std::uint32_t>(order0 + r);
+        if (could_keep(cost[r], order)) offer(candidate(h, p, reps[r], cost[r], order));
       }
     };
+    for (std::size_t h = 0; h < from.size(); ++h)
+      path_predicted_[h] = from[h].rep + rep_velocity_of(from[h]);
     // First every path with its own pattern (most paths go on as they are: switching
-    // costs bits), then the rest.
+    // costs bits), then the rest. The patterns tried on a path are the three best
+    // projections (slots 0 to 2) and the path's own (slot 3 when not among them).
     for (std::size_t h = 0; h < from.size(); ++h) {
-      const Path& path = from[h];
-      if (path.pattern < 0) continue;
-      const std::array<int, 4> tried = tried_of(path);
-      for (std::size_t s = 0; s < tried.size(); ++s)
-        if (tried[s] == path.pattern) expand(h, s, tried[s]);
+      const int own = from[h].pattern;
+      if (own < 0) continue;
+      const std::size_t slot = top[0] == own ? 0 : top[1] == own ? 1 : top[2] == own ? 2 : 3;
+      expand(h, slot, own);
     }
     for (std::size_t h = 0; h < from.size(); ++h) {
-      const Path& path = from[h];
       // The paths come in order of price, and no extension costs less than its path.
-      if (!could_keep(path.cost, static_cast<std::uint32_t>(h * 32))) break;
-      const std::array<int, 4> tried = tried_of(path);
-      for (std::size_t s = 0; s < tried.size(); ++s)
-        if (tried[s] >= 0 && tried[s] != path.pattern) expand(h, s, tried[s]);
+      if (!could_keep(from[h].cost, static_cast<std::uint32_t>(h * 32))) break;
+      for (std::size_t s = 0; s < 3; ++s)
+        if (top[s] >= 0 && top[s] != from[h].pattern) expand(h, s, top[s]);
     }
-    if (kept.empty()) {
+    if (kept == 0) {
       // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
       for (std::size_t h = 0; h < from.size(); ++h) {
         const auto order = static_cast<std::uint32_t>(h * 32);
-        if (could_keep(from[h].cost, order)) offer(extend(h, 0, 0, from[h].cost, order));
+        if (could_keep(from[h].cost, order)) offer(candidate(h, 0, 0, from[h].cost, order));
+      }
+    }
+    // The kept candidates, in order of (price, number), become this frame's paths, their
+    // velocity state carried as advance_state() carries the coder's.
+    std::vector<Path>& next_paths = paths_[layer];
+    next_paths.resize(kept);
+    for (std::size_t q = 0; q < kept; ++q) {
+      const Kept& e = kept_[q];
+      const Path& path = from[e.parent];
+      Path& next = next_paths[q];
+      next = path;
+      next.cost = e.cost;
+      next.order = e.order;
+      next.pattern = e.state >> 1;
+      next.rep = e.rep;
+      next.predicted = path_predicted_[e.parent];
+      next.parent = e.parent;
+      if (!intra && path.pattern >= 0) {
+        const std::int64_t change = e.rep - path.rep;
+        track_rep_error(next.err_hold, change);
+        if (path.have_change) track_rep_error(next.err_velocity, change - path.last_change);
+        next.last_change = change;
+        next.have_change = true;
       }
     }
     active_frames_.push_back(t);

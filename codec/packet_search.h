@@ -59,19 +59,36 @@ class PacketSearch {
     std::uint32_t order = 0;   // among the candidates of its frame (ties: the first)
     bool have_change = false;
   };
+  // A candidate kept in the frame being solved: its price and number, the path it
+  // continues, and its state (state: pattern x 2 + have_change).
+  struct Kept {
+    double cost = 0;
+    std::uint32_t order = 0;
+    std::uint32_t parent = 0;
+    std::int64_t rep = 0;
+    std::int64_t last_change = 0;
+    int state = 0;
+  };
   // rep_velocity() of a path.
   static std::int64_t rep_velocity_of(const Path& path) {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
   }
   void solve_region(std::size_t k);
-  class DistortionCache;
 
   const CodingParams* params_;
   double lambda_q8_;
   std::size_t beam_;
   // Reused from region to region and packet to packet (no allocation once warm).
   std::vector<Path> start_;  // the one empty path before the first frame
-  std::unique_ptr<DistortionCache> cache_;
+  // Per pattern, the price of the distortion at its rep FAP's target, for the frame and
+  // region of stamp layer_stamp_, and whether it can be coded.
+  std::uint64_t layer_stamp_ = 0;
+  std::vector<std::uint64_t> target_stamp_;
+  std::vector<double> target_cost_;
+  std::vector<std::uint8_t> target_valid_;
+  std::vector<Kept> kept_;
+  std::vector<std::uint64_t> kept_key_;       // a hash of each kept candidate's state
+  std::vector<std::int64_t> path_predicted_;  // per path of the previous frame
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;
   std::vector<FrameRecord> frame_;
@@ -84,6 +101,10 @@ class PacketSearch {
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
   std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
   std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
+  // Per region, every FAP masked: ratios [pattern x FAPs + j], sum of ratio^2, max |ratio|.
+  std::vector<std::vector<double>> full_ratio_;
+  std::vector<std::vector<double>> full_den_;
+  std::vector<std::vector<double>> full_max_ratio_;
 };
 
 }  // namespace fapx::codec
