@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "codec/search_rounding.h"
@@ -13,6 +14,20 @@ namespace fapx::codec {
 namespace {
 
 constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
+
+// int_cost_q8(model, v) from the model's class prices: the same sum of the same bit prices.
+template <class Table>
+inline std::uint32_t priced(const Table& t, const IntModel& model, std::int64_t v) {
+  const std::uint64_t magnitude =
+      v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+  const int k = 63 - std::countl_zero(magnitude | 1);
+  if (k >= static_cast<int>(t.tail.size() / 2)) [[unlikely]]
+    return int_cost_q8(model, v);
+  const auto nonzero = static_cast<std::size_t>(magnitude != 0);
+  const auto top = static_cast<std::size_t>(((magnitude << 1) >> k) & 1);
+  return t.head[nonzero + static_cast<std::size_t>(v < 0)] +
+         t.tail[nonzero * (1 + 2 * static_cast<std::size_t>(k) + top)];
+}
 
 std::int64_t rep_candidate(double value) {
   const double limit = static_cast<double>(wire::kMaxInputLevel);
@@ -54,14 +69,32 @@ std::uint32_t int_cost_floor_q8(const IntModel& model) {
   return best;
 }
 
-std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
-                                     const IntModel& model) {
-  Floor& f = floors_[slot][mode][ctx];
-  if (f.epoch != epoch_) {
-    f.epoch = epoch_;
-    f.bits = int_cost_floor_q8(model);
+const RegionSearch::ResidualPrice& RegionSearch::price_table(std::size_t slot, std::size_t mode,
+                                                             std::size_t ctx,
+                                                             const IntModel& model) {
+  ResidualPrice& t = prices_[slot][mode][ctx];
+  if (t.epoch == epoch_) return t;
+  t.epoch = epoch_;
+  if (t.built && std::memcmp(&t.model, &model, sizeof(IntModel)) == 0) return t;
+  t.built = true;
+  t.model = model;
+  t.floor = int_cost_floor_q8(model);
+  const std::uint32_t nonzero = bit_cost_q8(model.nonzero, 1);
+  t.head = {0, nonzero + bit_cost_q8(model.negative, 0), nonzero + bit_cost_q8(model.negative, 1)};
+  t.tail[0] = bit_cost_q8(model.nonzero, 0);
+  std::uint32_t prefix = 0;  // the unary bits of the classes below k
+  for (std::size_t k = 0; k < kPricedClasses; ++k) {
+    const std::uint32_t unary = prefix + bit_cost_q8(model.more[k], 0);
+    if (k == 0) {
+      t.tail[1] = t.tail[2] = unary;
+    } else {
+      const auto bypass = static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
+      t.tail[1 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 0) + bypass;
+      t.tail[2 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 1) + bypass;
+    }
+    prefix += bit_cost_q8(model.more[k], 1);
   }
-  return f.bits;
+  return t;
 }
 
 RegionSearch::RegionSearch(const CodingParams& params, double patterns_only_lambda)
@@ -114,8 +147,11 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     step_[m] = params_->step[i];
     target_[m] = (*in.target)[i];
     const std::size_t slot = model_slot(i);
-    spatial_model_[m] = &state.models.residual[slot][0][state.prev_delta_ctx[i]];
-    temporal_model_[m] = &state.models.residual[slot][1][state.prev_delta_ctx[i]];
+    const std::size_t ctx = state.prev_delta_ctx[i];
+    spatial_model_[m] = &state.models.residual[slot][0][ctx];
+    temporal_model_[m] = &state.models.residual[slot][1][ctx];
+    spatial_price_[m] = &price_table(slot, 0, ctx, *spatial_model_[m]);
+    temporal_price_[m] = &price_table(slot, 1, ctx, *temporal_model_[m]);
     has_prev_[m] = !intra_ && state.prev_mask.test(i);
     held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
     all_have_prev_ = all_have_prev_ && has_prev_[m];
@@ -127,11 +163,8 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
-    const std::size_t i = fap_i_[m];
-    const std::size_t slot = model_slot(i);
-    const std::size_t ctx = state.prev_delta_ctx[i];
-    spatial_floor_[m] = spatial_floor_[m + 1] + floor_of(slot, 0, ctx, *spatial_model_[m]);
-    temporal_floor_[m] = temporal_floor_[m + 1] + floor_of(slot, 1, ctx, *temporal_model_[m]);
+    spatial_floor_[m] = spatial_floor_[m + 1] + spatial_price_[m]->floor;
+    temporal_floor_[m] = temporal_floor_[m + 1] + temporal_price_[m]->floor;
   }
 }
 
@@ -267,7 +300,7 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
     const std::int64_t v = target_[m] - round_in_range(cand.ratio[m] * rep_d);
     residual[m] = v;
     all_zero = all_zero && v == 0;
-    bits += int_cost_q8(*spatial_model_[m], v);
+    bits += priced(*spatial_price_[m], *spatial_model_[m], v);
     if (bits + spatial_floor_[m + 1] >= limit && (!all_zero || !none_alive)) return kPruned;
   }
   if (all_zero) {
@@ -301,7 +334,7 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
                                         : round_in_range(cand.ratio[m] * rep_d);
     const std::int64_t v = target_[m] - prediction;
     residual[m] = v;
-    bits += int_cost_q8(*temporal_model_[m], v);
+    bits += priced(*temporal_price_[m], *temporal_model_[m], v);
     if (bits + temporal_floor_[m + 1] >= limit) {
       if (held) held_bits_floor_ = std::max(held_bits_floor_, bits + temporal_floor_[m + 1] - head);
       return kPruned;
@@ -498,12 +531,14 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
         const std::int64_t prediction = round_in_range(cand.ratio[m] * rep_d);
         spatial[m] = target_[m] - prediction;
         all_zero = all_zero && spatial[m] == 0;
-        if (spatial_bits < budget) spatial_bits += int_cost_q8(*spatial_model_[m], spatial[m]);
+        if (spatial_bits < budget)
+          spatial_bits += priced(*spatial_price_[m], *spatial_model_[m], spatial[m]);
         if (intra_) continue;
         temporal[m] =
             target_[m] -
             (has_prev_[m] ? held_[m] + round_in_range(cand.ratio[m] * motion_d) : prediction);
-        if (temporal_bits < budget) temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
+        if (temporal_bits < budget)
+          temporal_bits += priced(*temporal_price_[m], *temporal_model_[m], temporal[m]);
       }
       if (dropped) continue;
       const std::uint64_t first_cost =

@@ -91,18 +91,27 @@ class RegionSearch {
   RegionDecision choose_patterns_only();
   RegionDecision fallback(std::array<std::int64_t, kFapCount>& coded);
 
-  // The floor of one residual model, computed once per frame.
-  std::uint32_t floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
-                         const IntModel& model);
+  // The prices of int(v) under one residual model, by magnitude class (spec 5.3), with its
+  // floor: rebuilt only when the model differs from the one they were made from, which is
+  // checked once per frame (a model changes only when a frame codes with it).
+  static constexpr int kPricedClasses = 12;  // |v| < 2^12 from the table, larger walk the model
+  struct ResidualPrice {
+    IntModel model;  // the model the prices were made from
+    std::uint64_t epoch = 0;
+    bool built = false;
+    std::uint32_t floor = 0;
+    // head[nonzero + negative]: 0 for v == 0, else the nonzero and sign bits.
+    std::array<std::uint32_t, 3> head{};
+    // tail[0]: v == 0; tail[1 + 2k + top mantissa bit]: the class bits of class k.
+    std::array<std::uint32_t, 1 + 2 * kPricedClasses> tail{};
+  };
+  const ResidualPrice& price_table(std::size_t slot, std::size_t mode, std::size_t ctx,
+                                   const IntModel& model);
 
   const CodingParams* params_;
   double lambda_q8_;  // patterns-only: 1/256 bit per FAPU of absolute error
   std::uint64_t epoch_ = 1;
-  struct Floor {
-    std::uint64_t epoch = 0;
-    std::uint32_t bits = 0;
-  };
-  std::array<std::array<std::array<Floor, kPlainContexts>, 2>, kModelSlots> floors_{};
+  std::array<std::array<std::array<ResidualPrice, kPlainContexts>, 2>, kModelSlots> prices_{};
   std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
   std::vector<std::vector<double>> ratio_by_fap_;   // [region][fap j x patterns + pattern]
   std::array<double, wire::kMaxPatternsPerRegion> projection_num_{};
@@ -132,6 +141,8 @@ class RegionSearch {
   std::array<bool, kFapCount> has_prev_{};
   std::array<const IntModel*, kFapCount> spatial_model_{};
   std::array<const IntModel*, kFapCount> temporal_model_{};
+  std::array<const ResidualPrice*, kFapCount> spatial_price_{};
+  std::array<const ResidualPrice*, kFapCount> temporal_price_{};
   // [m]: a lower bound of the residual bits of masked FAPs m.., per mode.
   std::array<std::uint64_t, kFapCount + 1> spatial_floor_{};
   std::array<std::uint64_t, kFapCount + 1> temporal_floor_{};
