@@ -31,7 +31,57 @@ inline std::uint32_t priced(const Table& t, const IntModel& model, std::int64_t 
 
 std::int64_t rep_candidate(double value) {
   const double limit = static_cast<double>(wire::kMaxInputLevel);
-  return std::llround(std::clamp(value, -limit, limit));
+  const double x = std::clamp(value, -limit, limit);
+  if (!(x == x)) [[unlikely]]
+    return std::llround(x);
+  // llround(x) for |x| <= 2^30 without the library call: truncate, then step away from
+  // zero when the exact remainder is at least a half.
+  const auto whole = static_cast<std::int64_t>(x);
+  const double rest = x - static_cast<double>(whole);
+  return whole + static_cast<std::int64_t>(rest >= 0.5) - static_cast<std::int64_t>(rest <= -0.5);
+}
+
+// The projection kernels are compiled twice, for AVX2 and plain x86-64, the processor's
+// picked at load time (GCC, no sanitizer: an ifunc), as in frame_syntax.cpp. No FMA: the
+// sums must round as the scalar ones do.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FAPX_SEARCH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FAPX_SEARCH_CLONES
+#endif
+
+constexpr std::size_t kPatternLanes = 4;  // the by-FAP table's rows are padded to this
+
+// num[p] = sum over m < count of table[m x stride + p] x y[m], added in the order of m (the
+// same sum as one pattern at a time), for every p < stride.
+FAPX_SEARCH_CLONES
+void project_on_patterns(const double* __restrict table, std::size_t stride,
+                         const double* __restrict y, std::size_t count, double* __restrict num) {
+  for (std::size_t p = 0; p < stride; p += kPatternLanes) {
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    const double* row = table + p;
+    for (std::size_t m = 0; m < count; ++m, row += stride) {
+      a0 += row[0] * y[m];
+      a1 += row[1] * y[m];
+      a2 += row[2] * y[m];
+      a3 += row[3] * y[m];
+    }
+    num[p] = a0;
+    num[p + 1] = a1;
+    num[p + 2] = a2;
+    num[p + 3] = a3;
+  }
+}
+
+// error[p] = sum_y2 - num^2 / den (sum_y2 where den is not > 0), for every p < stride.
+FAPX_SEARCH_CLONES
+void projection_errors(const double* __restrict num, const double* __restrict den,
+                       std::size_t stride, double sum_y2, double* __restrict error) {
+  for (std::size_t p = 0; p < stride; ++p) {
+    const double e = sum_y2 - num[p] * num[p] / den[p];
+    error[p] = den[p] > 0 ? e : sum_y2;
+  }
 }
 
 // log2(x) for x >= 1, to within 0.09: the exponent plus the mantissa read linearly.
@@ -78,10 +128,11 @@ const RegionSearch::ResidualPrice& RegionSearch::price_table(std::size_t slot, s
   if (t.built && std::memcmp(&t.model, &model, sizeof(IntModel)) == 0) return t;
   t.built = true;
   t.model = model;
-  t.floor = int_cost_floor_q8(model);
   const std::uint32_t nonzero = bit_cost_q8(model.nonzero, 1);
   t.head = {0, nonzero + bit_cost_q8(model.negative, 0), nonzero + bit_cost_q8(model.negative, 1)};
   t.tail[0] = bit_cost_q8(model.nonzero, 0);
+  const std::uint32_t sign = std::min(t.head[1], t.head[2]);
+  std::uint32_t floor = t.tail[0];
   std::uint32_t prefix = 0;  // the unary bits of the classes below k
   for (std::size_t k = 0; k < kPricedClasses; ++k) {
     const std::uint32_t unary = prefix + bit_cost_q8(model.more[k], 0);
@@ -92,8 +143,12 @@ const RegionSearch::ResidualPrice& RegionSearch::price_table(std::size_t slot, s
       t.tail[1 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 0) + bypass;
       t.tail[2 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 1) + bypass;
     }
+    floor = std::min(floor, sign + std::min(t.tail[1 + 2 * k], t.tail[2 + 2 * k]));
     prefix += bit_cost_q8(model.more[k], 1);
   }
+  // The least price of the classes in the table; a larger class costs at least its unary
+  // prefix, so only when that is still below are they walked (int_cost_floor_q8).
+  t.floor = sign + prefix < floor ? int_cost_floor_q8(model) : floor;
   return t;
 }
 
@@ -101,18 +156,22 @@ RegionSearch::RegionSearch(const CodingParams& params, double patterns_only_lamb
     : params_(&params), lambda_q8_(patterns_only_lambda * 256.0) {
   max_abs_ratio_.resize(params.regions.size());
   ratio_by_fap_.resize(params.regions.size());
+  norm2_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const std::size_t n = region.patterns.size();
-    ratio_by_fap_[k].resize(region.faps.size() * n);
+    const std::size_t stride = (n + kPatternLanes - 1) / kPatternLanes * kPatternLanes;
+    ratio_by_fap_[k].assign(region.faps.size() * stride, 0.0);
+    norm2_[k].assign(stride, 1.0);  // padding: a finite error, never read
     for (std::size_t p = 0; p < n; ++p) {
       const PatternTable& pattern = region.patterns[p];
       double m = 0;
       for (std::size_t j = 0; j < pattern.ratio.size(); ++j) {
         m = std::max(m, std::fabs(pattern.ratio[j]));
-        ratio_by_fap_[k][j * n + p] = pattern.ratio[j];
+        ratio_by_fap_[k][j * stride + p] = pattern.ratio[j];
       }
       max_abs_ratio_[k].push_back(m);
+      norm2_[k][p] = pattern.norm2;
     }
   }
 }
@@ -181,35 +240,35 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   std::array<Projection, 3> best{};
   std::size_t kept = 0;
   const int n = static_cast<int>(region_->patterns.size());
-  const auto patterns = static_cast<std::size_t>(n);
+  const std::size_t stride = norm2_[k].size();
+  const double* den_of = norm2_[k].data();
   if (full_mask_) {
     // FAP by FAP over all patterns at once (the table is by FAP, then pattern): each
-    // pattern's sum is added up in the same order as one pattern at a time.
-    std::fill_n(projection_num_.begin(), patterns, 0.0);
-    const double* row = ratio_by_fap_[k].data();
-    for (std::size_t m = 0; m < count_; ++m, row += patterns) {
-      const double y = y_[m];
-      for (std::size_t p = 0; p < patterns; ++p) projection_num_[p] += row[p] * y;
-    }
-  }
-  for (int p = 0; p < n; ++p) {
-    const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(p)];
-    const double* ratio = pattern.ratio.data();
-    double num = 0;
-    double den = 0;
-    if (full_mask_) {
-      num = projection_num_[static_cast<std::size_t>(p)];
-      den = pattern.norm2;  // the same sum, in the same order
-    } else {
+    // pattern's sum is added up in the same order as one pattern at a time, and its norm
+    // is the same sum of ratio^2, in the same order.
+    project_on_patterns(ratio_by_fap_[k].data(), stride, y_.data(), count_, projection_num_.data());
+  } else {
+    for (std::size_t p = 0; p < static_cast<std::size_t>(n); ++p) {
+      const double* ratio = region_->patterns[p].ratio.data();
+      double num = 0;
+      double den = 0;
       for (std::size_t m = 0; m < count_; ++m) {
         const double r = ratio[fap_j_[m]];
         num += r * y_[m];
         den += r * r;
       }
+      projection_num_[p] = num;
+      projection_den_[p] = den;
     }
+    den_of = projection_den_.data();
+  }
+  projection_errors(projection_num_.data(), den_of,
+                    full_mask_ ? stride : static_cast<std::size_t>(n), sum_y2_,
+                    projection_error_.data());
+  for (int p = 0; p < n; ++p) {
+    const auto pu = static_cast<std::size_t>(p);
     // rep = num / den is divided out only for the patterns kept (below).
-    Projection proj{p, sum_y2_, num, den};
-    if (den > 0) proj.error = sum_y2_ - num * num / den;
+    const Projection proj{p, projection_error_[pu], projection_num_[pu], den_of[pu]};
     if (kept < 2) {
       best[kept++] = proj;
       if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);

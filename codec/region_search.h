@@ -94,7 +94,8 @@ class RegionSearch {
   // The prices of int(v) under one residual model, by magnitude class (spec 5.3), with its
   // floor: rebuilt only when the model differs from the one they were made from, which is
   // checked once per frame (a model changes only when a frame codes with it).
-  static constexpr int kPricedClasses = 12;  // |v| < 2^12 from the table, larger walk the model
+  static constexpr std::size_t kPricedClasses =
+      6;  // |v| < 64 from the table, larger walk the model
   struct ResidualPrice {
     IntModel model;  // the model the prices were made from
     std::uint64_t epoch = 0;
@@ -113,8 +114,13 @@ class RegionSearch {
   std::uint64_t epoch_ = 1;
   std::array<std::array<std::array<ResidualPrice, kPlainContexts>, 2>, kModelSlots> prices_{};
   std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
-  std::vector<std::vector<double>> ratio_by_fap_;   // [region][fap j x patterns + pattern]
+  // [region][fap j x stride + pattern], stride: the patterns rounded up to the kernel's lanes
+  std::vector<std::vector<double>> ratio_by_fap_;
+  std::vector<std::vector<double>> norm2_;  // [region][pattern], padded to the stride
+  // Per pattern of the region being chosen (padded to the stride).
   std::array<double, wire::kMaxPatternsPerRegion> projection_num_{};
+  std::array<double, wire::kMaxPatternsPerRegion> projection_den_{};
+  std::array<double, wire::kMaxPatternsPerRegion> projection_error_{};
 
   // Per region being chosen.
   const RegionTable* region_ = nullptr;
