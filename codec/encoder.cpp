@@ -123,7 +123,7 @@ struct StreamEncoder::Impl {
     syntax.mask = frame.mask;
     syntax.viseme = frame.viseme;
     syntax.expression = frame.expression;
-    search->begin_frame();
+    search->begin_frame(state);
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
       if (!syntax.region[k].active) continue;
@@ -149,6 +149,7 @@ struct StreamEncoder::Impl {
                             ? target[i] - state.prev_level[i] - codec::velocity(state, i)
                             : target[i];
     }
+    search->note_coded(state, syntax);
     codec::EncodeSide side{coder};
     codec::code_frame(side, params, state, syntax, into);
     if (!codec::reconstruct_levels(params, state, syntax, level, motion))

@@ -4,7 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
 
 #include "codec/search_rounding.h"
@@ -119,15 +118,8 @@ std::uint32_t int_cost_floor_q8(const IntModel& model) {
   return best;
 }
 
-const RegionSearch::ResidualPrice& RegionSearch::price_table(std::size_t slot, std::size_t mode,
-                                                             std::size_t ctx,
-                                                             const IntModel& model) {
-  ResidualPrice& t = prices_[slot][mode][ctx];
-  if (t.epoch == epoch_) return t;
-  t.epoch = epoch_;
-  if (t.built && std::memcmp(&t.model, &model, sizeof(IntModel)) == 0) return t;
-  t.built = true;
-  t.model = model;
+void RegionSearch::make_prices(ResidualPrice& t, const IntModel& model) {
+  t.fresh = true;
   const std::uint32_t nonzero = bit_cost_q8(model.nonzero, 1);
   t.head = {0, nonzero + bit_cost_q8(model.negative, 0), nonzero + bit_cost_q8(model.negative, 1)};
   t.tail[0] = bit_cost_q8(model.nonzero, 0);
@@ -149,7 +141,24 @@ const RegionSearch::ResidualPrice& RegionSearch::price_table(std::size_t slot, s
   // The least price of the classes in the table; a larger class costs at least its unary
   // prefix, so only when that is still below are they walked (int_cost_floor_q8).
   t.floor = sign + prefix < floor ? int_cost_floor_q8(model) : floor;
-  return t;
+}
+
+void RegionSearch::begin_frame(const CodingState& state) {
+  if (state.have_prev) return;
+  for (auto& slot : prices_)
+    for (auto& mode : slot)
+      for (ResidualPrice& t : mode) t.fresh = false;
+}
+
+void RegionSearch::note_coded(const CodingState& state, const FrameSyntax& frame) {
+  // The models code_frame() codes residuals with (frame_syntax.h, residual()).
+  for (std::size_t k = 0; k < params_->regions.size(); ++k) {
+    const RegionSyntax& rs = frame.region[k];
+    if (!rs.active || rs.mode == wire::kResidualNone) continue;
+    const std::size_t which = rs.mode == wire::kResidualTemporal ? 1 : 0;
+    for (const std::uint8_t i : params_->regions[k].index)
+      if (frame.mask.test(i)) prices_[model_slot(i)][which][state.prev_delta_ctx[i]].fresh = false;
+  }
 }
 
 RegionSearch::RegionSearch(const CodingParams& params, double patterns_only_lambda)
@@ -209,8 +218,12 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     const std::size_t ctx = state.prev_delta_ctx[i];
     spatial_model_[m] = &state.models.residual[slot][0][ctx];
     temporal_model_[m] = &state.models.residual[slot][1][ctx];
-    spatial_price_[m] = &price_table(slot, 0, ctx, *spatial_model_[m]);
-    temporal_price_[m] = &price_table(slot, 1, ctx, *temporal_model_[m]);
+    ResidualPrice& spatial = prices_[slot][0][ctx];
+    ResidualPrice& temporal = prices_[slot][1][ctx];
+    if (!spatial.fresh) make_prices(spatial, *spatial_model_[m]);
+    if (!temporal.fresh) make_prices(temporal, *temporal_model_[m]);
+    spatial_price_[m] = &spatial;
+    temporal_price_[m] = &temporal;
     has_prev_[m] = !intra_ && state.prev_mask.test(i);
     held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
     all_have_prev_ = all_have_prev_ && has_prev_[m];
@@ -219,6 +232,7 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   full_mask_ = count_ == region_->faps.size();
   held_bits_known_ = false;
   held_bits_floor_ = 0;
+  rep_memo_count_ = 0;
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
@@ -336,12 +350,20 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   return true;
 }
 
-std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) const {
+std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) {
   if (intra_) return int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep);
-  // The prediction and the previous rep level are tried for every candidate.
+  // The prediction and the previous rep level are tried for every candidate, the rep FAP's
+  // own level too, often the same projection: inter prices do not depend on the pattern.
   if (rep == predicted_rep_) return predicted_rep_cost_;
   if (rep == prev_rep_) return prev_rep_cost_;
-  return int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  for (std::size_t r = 0; r < rep_memo_count_; ++r)
+    if (rep_memo_[r] == rep) return rep_memo_cost_[r];
+  const std::uint32_t cost = int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  if (rep_memo_count_ < rep_memo_.size()) {
+    rep_memo_[rep_memo_count_] = rep;
+    rep_memo_cost_[rep_memo_count_++] = cost;
+  }
+  return cost;
 }
 
 std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t rep,

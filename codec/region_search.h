@@ -39,8 +39,11 @@ class RegionSearch {
   // patterns_only_lambda: bits per FAPU of absolute error (EncodeOptions).
   RegionSearch(const CodingParams& params, double patterns_only_lambda);
 
-  // Call before the regions of each frame: the models may have changed since the last.
-  void begin_frame() { ++epoch_; }
+  // Call before the regions of each frame (the first of a packet starts from reset models).
+  void begin_frame(const CodingState& state);
+  // Call with each frame's syntax before it is coded (the state still the frame's own): the
+  // residual models it will code with change, and so do their prices.
+  void note_coded(const CodingState& state, const FrameSyntax& frame);
 
   // Chooses the syntax of active region k and writes its residuals into coded[i] for the
   // masked FAPs of the region (0 in patterns-only streams, the targets in the fallback).
@@ -76,7 +79,7 @@ class RegionSearch {
   void gather(const CodingState& state, std::size_t k, const SearchInput& in);
   void make_candidates(std::size_t k, const SearchInput& in);
   bool in_range(const Candidate& cand, std::int64_t rep) const;
-  std::uint64_t rep_cost(const Candidate& cand, std::int64_t rep) const;
+  std::uint64_t rep_cost(const Candidate& cand, std::int64_t rep);
 
   // Residual pricing of one (candidate, rep) in one mode class; returns the total price,
   // or kPruned when it cannot be below limit. residual receives the coded values.
@@ -92,26 +95,21 @@ class RegionSearch {
   RegionDecision fallback(std::array<std::int64_t, kFapCount>& coded);
 
   // The prices of int(v) under one residual model, by magnitude class (spec 5.3), with its
-  // floor: rebuilt only when the model differs from the one they were made from, which is
-  // checked once per frame (a model changes only when a frame codes with it).
+  // floor: rebuilt only after the model was coded with (note_coded) or reset.
   static constexpr std::size_t kPricedClasses =
       6;  // |v| < 64 from the table, larger walk the model
   struct ResidualPrice {
-    IntModel model;  // the model the prices were made from
-    std::uint64_t epoch = 0;
-    bool built = false;
+    bool fresh = false;  // made from the model as it is now
     std::uint32_t floor = 0;
     // head[nonzero + negative]: 0 for v == 0, else the nonzero and sign bits.
     std::array<std::uint32_t, 3> head{};
     // tail[0]: v == 0; tail[1 + 2k + top mantissa bit]: the class bits of class k.
     std::array<std::uint32_t, 1 + 2 * kPricedClasses> tail{};
   };
-  const ResidualPrice& price_table(std::size_t slot, std::size_t mode, std::size_t ctx,
-                                   const IntModel& model);
+  static void make_prices(ResidualPrice& t, const IntModel& model);
 
   const CodingParams* params_;
   double lambda_q8_;  // patterns-only: 1/256 bit per FAPU of absolute error
-  std::uint64_t epoch_ = 1;
   std::array<std::array<std::array<ResidualPrice, kPlainContexts>, 2>, kModelSlots> prices_{};
   std::vector<std::vector<double>> max_abs_ratio_;  // [region][pattern], over all its FAPs
   // [region][fap j x stride + pattern], stride: the patterns rounded up to the kernel's lanes
@@ -131,6 +129,10 @@ class RegionSearch {
   int prev_pattern_ = -1;
   std::uint32_t predicted_rep_cost_ = 0;  // inter frames: rep_level bits of those two
   std::uint32_t prev_rep_cost_ = 0;
+  // Inter frames: rep_level bits of the other levels priced for this region so far.
+  std::array<std::int64_t, 2 * kMaxCandidates> rep_memo_{};
+  std::array<std::uint32_t, 2 * kMaxCandidates> rep_memo_cost_{};
+  std::size_t rep_memo_count_ = 0;
   std::uint32_t mode_none_cost_ = 0;
   std::uint32_t mode_spatial_cost_ = 0;
   std::uint32_t mode_temporal_cost_ = 0;
