@@ -333,7 +333,7 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   }
 }
 
-bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
+inline bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   const double limit = static_cast<double>(wire::kMaxLevel);
   const double rep_d = static_cast<double>(rep);
   const double motion_d = static_cast<double>(rep - prev_rep_);
@@ -342,6 +342,13 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   if (cand.max_abs_ratio * std::fabs(rep_d) < limit &&
       (!motion || cand.max_abs_ratio * std::fabs(motion_d) < limit))
     return true;
+  return in_range_by_fap(cand, rep);
+}
+
+bool RegionSearch::in_range_by_fap(const Candidate& cand, std::int64_t rep) const {
+  const double rep_d = static_cast<double>(rep);
+  const double motion_d = static_cast<double>(rep - prev_rep_);
+  const bool motion = !intra_ && !params_->patterns_only;
   std::int64_t unused = 0;
   for (std::size_t m = 0; m < count_; ++m) {
     if (!round_level(cand.ratio[m] * rep_d, unused)) return false;
@@ -500,30 +507,38 @@ void RegionSearch::screen_items() {
       const std::size_t item = 2 * pair;
       estimate_q8[item] =
           static_cast<double>(pair_base_[pair] + mode_spatial_cost_) + residual_q8(spatial_energy);
-      if (estimate_q8[item] < first_estimate) {
-        first_estimate = estimate_q8[item];
-        first_item_ = item;
-      }
+      // The first of the least (items come in index order), kept by selects: which item
+      // is cheaper is what a branch would mispredict.
+      const bool spatial_less = estimate_q8[item] < first_estimate;
+      first_estimate = spatial_less ? estimate_q8[item] : first_estimate;
+      first_item_ = spatial_less ? item : first_item_;
       if (intra_) continue;
       const double motion_d = static_cast<double>(rep - prev_rep_);
       const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
                                      y2_new - 2 * rep_d * ry_new + rep_d * rep_d * den_new;
       estimate_q8[item + 1] = static_cast<double>(pair_base_[pair] + mode_temporal_cost_) +
                               residual_q8(temporal_energy);
-      if (estimate_q8[item + 1] < first_estimate) {
-        first_estimate = estimate_q8[item + 1];
-        first_item_ = item + 1;
-      }
+      const bool temporal_less = estimate_q8[item + 1] < first_estimate;
+      first_estimate = temporal_less ? estimate_q8[item + 1] : first_estimate;
+      first_item_ = temporal_less ? item + 1 : first_item_;
     }
   }
-  // Items estimated far above the cheapest estimate are not priced at all.
+  // Items estimated far above the cheapest estimate are not priced at all. The others are
+  // listed in index order (appended by selects, not branches).
+  allowed_count_ = 0;
+  const double bar = first_estimate + kScreenMarginQ8;
   for (std::size_t c = 0; c < cand_count_; ++c) {
     for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
       const std::size_t pair = c * kMaxReps + r;
       if (!pair_valid_[pair]) continue;
-      item_allowed_[2 * pair] = estimate_q8[2 * pair] <= first_estimate + kScreenMarginQ8;
-      item_allowed_[2 * pair + 1] =
-          !intra_ && estimate_q8[2 * pair + 1] <= first_estimate + kScreenMarginQ8;
+      const bool spatial = estimate_q8[2 * pair] <= bar;
+      const bool temporal = !intra_ && estimate_q8[2 * pair + 1] <= bar;
+      item_allowed_[2 * pair] = spatial;
+      item_allowed_[2 * pair + 1] = temporal;
+      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair);
+      allowed_count_ += spatial;
+      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair + 1);
+      allowed_count_ += temporal;
     }
   }
 }
@@ -560,13 +575,8 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
     std::swap(work, best);
   };
   price(first);
-  for (std::size_t c = 0; c < cand_count_; ++c) {
-    for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
-      const std::size_t item = (c * kMaxReps + r) * 2;
-      if (item != first && item_allowed_[item]) price(item);
-      if (item + 1 != first && item_allowed_[item + 1]) price(item + 1);
-    }
-  }
+  for (std::size_t a = 0; a < allowed_count_; ++a)
+    if (allowed_[a] != first) price(allowed_[a]);
   // A "none" may be one the rule of choose_in_order() passes over; only that order knows.
   if (best_syntax.mode == wire::kResidualNone) return choose_in_order(coded);
   for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];

@@ -79,6 +79,7 @@ class RegionSearch {
   void gather(const CodingState& state, std::size_t k, const SearchInput& in);
   void make_candidates(std::size_t k, const SearchInput& in);
   bool in_range(const Candidate& cand, std::int64_t rep) const;
+  [[gnu::noinline]] bool in_range_by_fap(const Candidate& cand, std::int64_t rep) const;
   std::uint64_t rep_cost(const Candidate& cand, std::int64_t rep);
 
   // Residual pricing of one (candidate, rep) in one mode class; returns the total price,
@@ -167,6 +168,8 @@ class RegionSearch {
   std::array<bool, kMaxCandidates * kMaxReps> pair_valid_{};
   std::array<std::uint64_t, kMaxCandidates * kMaxReps> pair_base_{};  // pattern + rep bits
   std::array<bool, kMaxItems> item_allowed_{};
+  std::array<std::uint8_t, kMaxItems + 1> allowed_{};  // the allowed items, in index order
+  std::size_t allowed_count_ = 0;
   std::array<double, kMaxItems> estimate_q8_{};
   std::size_t first_item_ = SIZE_MAX;
   // Residual buffers: the one being priced and the cheapest so far.
