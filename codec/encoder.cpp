@@ -75,7 +75,7 @@ struct StreamEncoder::Impl {
   void quantise(const FapFrame& frame, long frame_number) {
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
       const std::size_t i = fap_index(fap);
-      if (!frame.mask.test(i)) continue;
+      if (!frame.mask[i]) continue;
       const double x = frame.value[i];
       const double y = x / params.step[i];
       if (!std::isfinite(x) || !(std::fabs(y) < static_cast<double>(wire::kMaxInputLevel)))
@@ -144,8 +144,8 @@ struct StreamEncoder::Impl {
     const bool intra = !state.have_prev;
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
       const std::size_t i = fap_index(fap);
-      if (params.region_of[i] >= 0 || !frame.mask.test(i)) continue;
-      syntax.coded[i] = !intra && state.prev_mask.test(i)
+      if (params.region_of[i] >= 0 || !frame.mask[i]) continue;
+      syntax.coded[i] = !intra && state.prev_mask[i]
                             ? target[i] - state.prev_level[i] - codec::velocity(state, i)
                             : target[i];
     }
@@ -158,7 +158,7 @@ struct StreamEncoder::Impl {
       // The bound rests on this: what the decoder will rebuild is the quantised input.
       for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
         const std::size_t i = fap_index(fap);
-        if (frame.mask.test(i) && level[i] != target[i])
+        if (frame.mask[i] && level[i] != target[i])
           throw Error("internal error: frame " + std::to_string(frame_number) + " FAP " +
                       std::to_string(fap) + " would not decode to its quantised value");
       }

@@ -157,7 +157,7 @@ void RegionSearch::note_coded(const CodingState& state, const FrameSyntax& frame
     if (!rs.active || rs.mode == wire::kResidualNone) continue;
     const std::size_t which = rs.mode == wire::kResidualTemporal ? 1 : 0;
     for (const std::uint8_t i : params_->regions[k].index)
-      if (frame.mask.test(i)) prices_[model_slot(i)][which][state.prev_delta_ctx[i]].fresh = false;
+      if (frame.mask[i]) prices_[model_slot(i)][which][state.prev_delta_ctx[i]].fresh = false;
   }
 }
 
@@ -207,7 +207,7 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   all_have_prev_ = !intra_;
   for (std::size_t j = 0; j < region_->faps.size(); ++j) {
     const std::size_t i = fap_index(region_->faps[j]);
-    if (!in.mask->test(i)) continue;
+    if (!(*in.mask)[i]) continue;
     const std::size_t m = count_++;
     fap_j_[m] = j;
     fap_i_[m] = i;
@@ -224,7 +224,7 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     if (!temporal.fresh) make_prices(temporal, *temporal_model_[m]);
     spatial_price_[m] = &spatial;
     temporal_price_[m] = &temporal;
-    has_prev_[m] = !intra_ && state.prev_mask.test(i);
+    has_prev_[m] = !intra_ && state.prev_mask[i];
     held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
     all_have_prev_ = all_have_prev_ && has_prev_[m];
     sum_y2_ += y_[m] * y_[m];
@@ -316,7 +316,7 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
       reps[rep_count++] = prev_rep_;
     }
     const std::size_t rep_i = fap_index(pattern.rep_fap);
-    if (in.mask->test(rep_i)) reps[rep_count++] = (*in.target)[rep_i];
+    if ((*in.mask)[rep_i]) reps[rep_count++] = (*in.target)[rep_i];
     if (params_->patterns_only && !intra_) {
       // Between the projection and the prediction: fewer bits for a little more error.
       const double gap = cand.projected_rep - static_cast<double>(predicted_rep_);
