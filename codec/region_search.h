@@ -97,8 +97,8 @@ class RegionSearch {
 
   // The prices of int(v) under one residual model, by magnitude class (spec 5.3), with its
   // floor: rebuilt only after the model was coded with (note_coded) or reset.
-  static constexpr std::size_t kPricedClasses =
-      6;  // |v| < 64 from the table, larger walk the model
+  // Classes 0..5 (|v| < 64) come from the table; larger values walk the model.
+  static constexpr std::size_t kPricedClasses = 6;
   struct ResidualPrice {
     bool fresh = false;  // made from the model as it is now
     std::uint32_t floor = 0;
