@@ -75,7 +75,7 @@ struct StreamEncoder::Impl {
   void quantise(const FapFrame& frame, long frame_number) {
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
       const std::size_t i = fap_index(fap);
-      if (!frame.mask.test(i)) continue;
+      if (!frame.mask[i]) continue;
       const double x = frame.value[i];
       const double y = x / params.step[i];
       if (!std::isfinite(x) || !(std::fabs(y) < static_cast<double>(wire::kMaxInputLevel)))
@@ -123,7 +123,7 @@ struct StreamEncoder::Impl {
     syntax.mask = frame.mask;
     syntax.viseme = frame.viseme;
     syntax.expression = frame.expression;
-    search->begin_frame();
+    search->begin_frame(state);
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
       if (!syntax.region[k].active) continue;
@@ -144,11 +144,12 @@ struct StreamEncoder::Impl {
     const bool intra = !state.have_prev;
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
       const std::size_t i = fap_index(fap);
-      if (params.region_of[i] >= 0 || !frame.mask.test(i)) continue;
-      syntax.coded[i] = !intra && state.prev_mask.test(i)
+      if (params.region_of[i] >= 0 || !frame.mask[i]) continue;
+      syntax.coded[i] = !intra && state.prev_mask[i]
                             ? target[i] - state.prev_level[i] - codec::velocity(state, i)
                             : target[i];
     }
+    search->note_coded(state, syntax);
     codec::EncodeSide side{coder};
     codec::code_frame(side, params, state, syntax, into);
     if (!codec::reconstruct_levels(params, state, syntax, level, motion))
@@ -157,7 +158,7 @@ struct StreamEncoder::Impl {
       // The bound rests on this: what the decoder will rebuild is the quantised input.
       for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
         const std::size_t i = fap_index(fap);
-        if (frame.mask.test(i) && level[i] != target[i])
+        if (frame.mask[i] && level[i] != target[i])
           throw Error("internal error: frame " + std::to_string(frame_number) + " FAP " +
                       std::to_string(fap) + " would not decode to its quantised value");
       }

@@ -14,9 +14,73 @@ namespace {
 
 constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
 
+// int_cost_q8(model, v) from the model's class prices: the same sum of the same bit prices.
+template <class Table>
+inline std::uint32_t priced(const Table& t, const IntModel& model, std::int64_t v) {
+  const std::uint64_t magnitude =
+      v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+  const int k = 63 - std::countl_zero(magnitude | 1);
+  if (k >= static_cast<int>(t.tail.size() / 2)) [[unlikely]]
+    return int_cost_q8(model, v);
+  const auto nonzero = static_cast<std::size_t>(magnitude != 0);
+  const auto top = static_cast<std::size_t>(((magnitude << 1) >> k) & 1);
+  return t.head[nonzero + static_cast<std::size_t>(v < 0)] +
+         t.tail[nonzero * (1 + 2 * static_cast<std::size_t>(k) + top)];
+}
+
 std::int64_t rep_candidate(double value) {
   const double limit = static_cast<double>(wire::kMaxInputLevel);
-  return std::llround(std::clamp(value, -limit, limit));
+  const double x = std::clamp(value, -limit, limit);
+  if (!(x == x)) [[unlikely]]
+    return std::llround(x);
+  // llround(x) for |x| <= 2^30 without the library call: truncate, then step away from
+  // zero when the exact remainder is at least a half.
+  const auto whole = static_cast<std::int64_t>(x);
+  const double rest = x - static_cast<double>(whole);
+  return whole + static_cast<std::int64_t>(rest >= 0.5) - static_cast<std::int64_t>(rest <= -0.5);
+}
+
+// The projection kernels are compiled twice, for AVX2 and plain x86-64, the processor's
+// picked at load time (GCC, no sanitizer: an ifunc), as in frame_syntax.cpp. No FMA: the
+// sums must round as the scalar ones do.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FAPX_SEARCH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FAPX_SEARCH_CLONES
+#endif
+
+constexpr std::size_t kPatternLanes = 4;  // the by-FAP table's rows are padded to this
+
+// num[p] = sum over m < count of table[m x stride + p] x y[m], added in the order of m (the
+// same sum as one pattern at a time), for every p < stride.
+FAPX_SEARCH_CLONES
+void project_on_patterns(const double* __restrict table, std::size_t stride,
+                         const double* __restrict y, std::size_t count, double* __restrict num) {
+  for (std::size_t p = 0; p < stride; p += kPatternLanes) {
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    const double* row = table + p;
+    for (std::size_t m = 0; m < count; ++m, row += stride) {
+      a0 += row[0] * y[m];
+      a1 += row[1] * y[m];
+      a2 += row[2] * y[m];
+      a3 += row[3] * y[m];
+    }
+    num[p] = a0;
+    num[p + 1] = a1;
+    num[p + 2] = a2;
+    num[p + 3] = a3;
+  }
+}
+
+// error[p] = sum_y2 - num^2 / den (sum_y2 where den is not > 0), for every p < stride.
+FAPX_SEARCH_CLONES
+void projection_errors(const double* __restrict num, const double* __restrict den,
+                       std::size_t stride, double sum_y2, double* __restrict error) {
+  for (std::size_t p = 0; p < stride; ++p) {
+    const double e = sum_y2 - num[p] * num[p] / den[p];
+    error[p] = den[p] > 0 ? e : sum_y2;
+  }
 }
 
 // log2(x) for x >= 1, to within 0.09: the exponent plus the mantissa read linearly.
@@ -54,32 +118,69 @@ std::uint32_t int_cost_floor_q8(const IntModel& model) {
   return best;
 }
 
-std::uint32_t RegionSearch::floor_of(std::size_t slot, std::size_t mode, std::size_t ctx,
-                                     const IntModel& model) {
-  Floor& f = floors_[slot][mode][ctx];
-  if (f.epoch != epoch_) {
-    f.epoch = epoch_;
-    f.bits = int_cost_floor_q8(model);
+void RegionSearch::make_prices(ResidualPrice& t, const IntModel& model) {
+  t.fresh = true;
+  const std::uint32_t nonzero = bit_cost_q8(model.nonzero, 1);
+  t.head = {0, nonzero + bit_cost_q8(model.negative, 0), nonzero + bit_cost_q8(model.negative, 1)};
+  t.tail[0] = bit_cost_q8(model.nonzero, 0);
+  const std::uint32_t sign = std::min(t.head[1], t.head[2]);
+  std::uint32_t floor = t.tail[0];
+  std::uint32_t prefix = 0;  // the unary bits of the classes below k
+  for (std::size_t k = 0; k < kPricedClasses; ++k) {
+    const std::uint32_t unary = prefix + bit_cost_q8(model.more[k], 0);
+    if (k == 0) {
+      t.tail[1] = t.tail[2] = unary;
+    } else {
+      const auto bypass = static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
+      t.tail[1 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 0) + bypass;
+      t.tail[2 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 1) + bypass;
+    }
+    floor = std::min(floor, sign + std::min(t.tail[1 + 2 * k], t.tail[2 + 2 * k]));
+    prefix += bit_cost_q8(model.more[k], 1);
   }
-  return f.bits;
+  // The least price of the classes in the table; a larger class costs at least its unary
+  // prefix, so only when that is still below are they walked (int_cost_floor_q8).
+  t.floor = sign + prefix < floor ? int_cost_floor_q8(model) : floor;
+}
+
+void RegionSearch::begin_frame(const CodingState& state) {
+  if (state.have_prev) return;
+  for (auto& slot : prices_)
+    for (auto& mode : slot)
+      for (ResidualPrice& t : mode) t.fresh = false;
+}
+
+void RegionSearch::note_coded(const CodingState& state, const FrameSyntax& frame) {
+  // The models code_frame() codes residuals with (frame_syntax.h, residual()).
+  for (std::size_t k = 0; k < params_->regions.size(); ++k) {
+    const RegionSyntax& rs = frame.region[k];
+    if (!rs.active || rs.mode == wire::kResidualNone) continue;
+    const std::size_t which = rs.mode == wire::kResidualTemporal ? 1 : 0;
+    for (const std::uint8_t i : params_->regions[k].index)
+      if (frame.mask[i]) prices_[model_slot(i)][which][state.prev_delta_ctx[i]].fresh = false;
+  }
 }
 
 RegionSearch::RegionSearch(const CodingParams& params, double patterns_only_lambda)
     : params_(&params), lambda_q8_(patterns_only_lambda * 256.0) {
   max_abs_ratio_.resize(params.regions.size());
   ratio_by_fap_.resize(params.regions.size());
+  norm2_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const std::size_t n = region.patterns.size();
-    ratio_by_fap_[k].resize(region.faps.size() * n);
+    const std::size_t stride = (n + kPatternLanes - 1) / kPatternLanes * kPatternLanes;
+    ratio_by_fap_[k].assign(region.faps.size() * stride, 0.0);
+    norm2_[k].assign(stride, 1.0);  // padding: a finite error, never read
     for (std::size_t p = 0; p < n; ++p) {
       const PatternTable& pattern = region.patterns[p];
       double m = 0;
       for (std::size_t j = 0; j < pattern.ratio.size(); ++j) {
         m = std::max(m, std::fabs(pattern.ratio[j]));
-        ratio_by_fap_[k][j * n + p] = pattern.ratio[j];
+        ratio_by_fap_[k][j * stride + p] = pattern.ratio[j];
       }
       max_abs_ratio_[k].push_back(m);
+      norm2_[k][p] = pattern.norm2;
     }
   }
 }
@@ -106,7 +207,7 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   all_have_prev_ = !intra_;
   for (std::size_t j = 0; j < region_->faps.size(); ++j) {
     const std::size_t i = fap_index(region_->faps[j]);
-    if (!in.mask->test(i)) continue;
+    if (!(*in.mask)[i]) continue;
     const std::size_t m = count_++;
     fap_j_[m] = j;
     fap_i_[m] = i;
@@ -114,9 +215,16 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     step_[m] = params_->step[i];
     target_[m] = (*in.target)[i];
     const std::size_t slot = model_slot(i);
-    spatial_model_[m] = &state.models.residual[slot][0][state.prev_delta_ctx[i]];
-    temporal_model_[m] = &state.models.residual[slot][1][state.prev_delta_ctx[i]];
-    has_prev_[m] = !intra_ && state.prev_mask.test(i);
+    const std::size_t ctx = state.prev_delta_ctx[i];
+    spatial_model_[m] = &state.models.residual[slot][0][ctx];
+    temporal_model_[m] = &state.models.residual[slot][1][ctx];
+    ResidualPrice& spatial = prices_[slot][0][ctx];
+    ResidualPrice& temporal = prices_[slot][1][ctx];
+    if (!spatial.fresh) make_prices(spatial, *spatial_model_[m]);
+    if (!temporal.fresh) make_prices(temporal, *temporal_model_[m]);
+    spatial_price_[m] = &spatial;
+    temporal_price_[m] = &temporal;
+    has_prev_[m] = !intra_ && state.prev_mask[i];
     held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
     all_have_prev_ = all_have_prev_ && has_prev_[m];
     sum_y2_ += y_[m] * y_[m];
@@ -124,14 +232,12 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   full_mask_ = count_ == region_->faps.size();
   held_bits_known_ = false;
   held_bits_floor_ = 0;
+  rep_memo_count_ = 0;
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
   for (std::size_t m = count_; m-- > 0;) {
-    const std::size_t i = fap_i_[m];
-    const std::size_t slot = model_slot(i);
-    const std::size_t ctx = state.prev_delta_ctx[i];
-    spatial_floor_[m] = spatial_floor_[m + 1] + floor_of(slot, 0, ctx, *spatial_model_[m]);
-    temporal_floor_[m] = temporal_floor_[m + 1] + floor_of(slot, 1, ctx, *temporal_model_[m]);
+    spatial_floor_[m] = spatial_floor_[m + 1] + spatial_price_[m]->floor;
+    temporal_floor_[m] = temporal_floor_[m + 1] + temporal_price_[m]->floor;
   }
 }
 
@@ -148,35 +254,35 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   std::array<Projection, 3> best{};
   std::size_t kept = 0;
   const int n = static_cast<int>(region_->patterns.size());
-  const auto patterns = static_cast<std::size_t>(n);
+  const std::size_t stride = norm2_[k].size();
+  const double* den_of = norm2_[k].data();
   if (full_mask_) {
     // FAP by FAP over all patterns at once (the table is by FAP, then pattern): each
-    // pattern's sum is added up in the same order as one pattern at a time.
-    std::fill_n(projection_num_.begin(), patterns, 0.0);
-    const double* row = ratio_by_fap_[k].data();
-    for (std::size_t m = 0; m < count_; ++m, row += patterns) {
-      const double y = y_[m];
-      for (std::size_t p = 0; p < patterns; ++p) projection_num_[p] += row[p] * y;
-    }
-  }
-  for (int p = 0; p < n; ++p) {
-    const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(p)];
-    const double* ratio = pattern.ratio.data();
-    double num = 0;
-    double den = 0;
-    if (full_mask_) {
-      num = projection_num_[static_cast<std::size_t>(p)];
-      den = pattern.norm2;  // the same sum, in the same order
-    } else {
+    // pattern's sum is added up in the same order as one pattern at a time, and its norm
+    // is the same sum of ratio^2, in the same order.
+    project_on_patterns(ratio_by_fap_[k].data(), stride, y_.data(), count_, projection_num_.data());
+  } else {
+    for (std::size_t p = 0; p < static_cast<std::size_t>(n); ++p) {
+      const double* ratio = region_->patterns[p].ratio.data();
+      double num = 0;
+      double den = 0;
       for (std::size_t m = 0; m < count_; ++m) {
         const double r = ratio[fap_j_[m]];
         num += r * y_[m];
         den += r * r;
       }
+      projection_num_[p] = num;
+      projection_den_[p] = den;
     }
+    den_of = projection_den_.data();
+  }
+  projection_errors(projection_num_.data(), den_of,
+                    full_mask_ ? stride : static_cast<std::size_t>(n), sum_y2_,
+                    projection_error_.data());
+  for (int p = 0; p < n; ++p) {
+    const auto pu = static_cast<std::size_t>(p);
     // rep = num / den is divided out only for the patterns kept (below).
-    Projection proj{p, sum_y2_, num, den};
-    if (den > 0) proj.error = sum_y2_ - num * num / den;
+    const Projection proj{p, projection_error_[pu], projection_num_[pu], den_of[pu]};
     if (kept < 2) {
       best[kept++] = proj;
       if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
@@ -210,7 +316,7 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
       reps[rep_count++] = prev_rep_;
     }
     const std::size_t rep_i = fap_index(pattern.rep_fap);
-    if (in.mask->test(rep_i)) reps[rep_count++] = (*in.target)[rep_i];
+    if ((*in.mask)[rep_i]) reps[rep_count++] = (*in.target)[rep_i];
     if (params_->patterns_only && !intra_) {
       // Between the projection and the prediction: fewer bits for a little more error.
       const double gap = cand.projected_rep - static_cast<double>(predicted_rep_);
@@ -227,7 +333,7 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   }
 }
 
-bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
+inline bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   const double limit = static_cast<double>(wire::kMaxLevel);
   const double rep_d = static_cast<double>(rep);
   const double motion_d = static_cast<double>(rep - prev_rep_);
@@ -236,6 +342,13 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   if (cand.max_abs_ratio * std::fabs(rep_d) < limit &&
       (!motion || cand.max_abs_ratio * std::fabs(motion_d) < limit))
     return true;
+  return in_range_by_fap(cand, rep);
+}
+
+bool RegionSearch::in_range_by_fap(const Candidate& cand, std::int64_t rep) const {
+  const double rep_d = static_cast<double>(rep);
+  const double motion_d = static_cast<double>(rep - prev_rep_);
+  const bool motion = !intra_ && !params_->patterns_only;
   std::int64_t unused = 0;
   for (std::size_t m = 0; m < count_; ++m) {
     if (!round_level(cand.ratio[m] * rep_d, unused)) return false;
@@ -244,12 +357,20 @@ bool RegionSearch::in_range(const Candidate& cand, std::int64_t rep) const {
   return true;
 }
 
-std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) const {
+std::uint64_t RegionSearch::rep_cost(const Candidate& cand, std::int64_t rep) {
   if (intra_) return int_cost_q8(models_->rep_intra[static_cast<std::size_t>(cand.pattern)], rep);
-  // The prediction and the previous rep level are tried for every candidate.
+  // The prediction and the previous rep level are tried for every candidate, the rep FAP's
+  // own level too, often the same projection: inter prices do not depend on the pattern.
   if (rep == predicted_rep_) return predicted_rep_cost_;
   if (rep == prev_rep_) return prev_rep_cost_;
-  return int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  for (std::size_t r = 0; r < rep_memo_count_; ++r)
+    if (rep_memo_[r] == rep) return rep_memo_cost_[r];
+  const std::uint32_t cost = int_cost_q8(models_->rep_delta, rep - predicted_rep_);
+  if (rep_memo_count_ < rep_memo_.size()) {
+    rep_memo_[rep_memo_count_] = rep;
+    rep_memo_cost_[rep_memo_count_++] = cost;
+  }
+  return cost;
 }
 
 std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t rep,
@@ -267,7 +388,7 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
     const std::int64_t v = target_[m] - round_in_range(cand.ratio[m] * rep_d);
     residual[m] = v;
     all_zero = all_zero && v == 0;
-    bits += int_cost_q8(*spatial_model_[m], v);
+    bits += priced(*spatial_price_[m], *spatial_model_[m], v);
     if (bits + spatial_floor_[m + 1] >= limit && (!all_zero || !none_alive)) return kPruned;
   }
   if (all_zero) {
@@ -301,7 +422,7 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
                                         : round_in_range(cand.ratio[m] * rep_d);
     const std::int64_t v = target_[m] - prediction;
     residual[m] = v;
-    bits += int_cost_q8(*temporal_model_[m], v);
+    bits += priced(*temporal_price_[m], *temporal_model_[m], v);
     if (bits + temporal_floor_[m + 1] >= limit) {
       if (held) held_bits_floor_ = std::max(held_bits_floor_, bits + temporal_floor_[m + 1] - head);
       return kPruned;
@@ -386,30 +507,38 @@ void RegionSearch::screen_items() {
       const std::size_t item = 2 * pair;
       estimate_q8[item] =
           static_cast<double>(pair_base_[pair] + mode_spatial_cost_) + residual_q8(spatial_energy);
-      if (estimate_q8[item] < first_estimate) {
-        first_estimate = estimate_q8[item];
-        first_item_ = item;
-      }
+      // The first of the least (items come in index order), kept by selects: which item
+      // is cheaper is what a branch would mispredict.
+      const bool spatial_less = estimate_q8[item] < first_estimate;
+      first_estimate = spatial_less ? estimate_q8[item] : first_estimate;
+      first_item_ = spatial_less ? item : first_item_;
       if (intra_) continue;
       const double motion_d = static_cast<double>(rep - prev_rep_);
       const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
                                      y2_new - 2 * rep_d * ry_new + rep_d * rep_d * den_new;
       estimate_q8[item + 1] = static_cast<double>(pair_base_[pair] + mode_temporal_cost_) +
                               residual_q8(temporal_energy);
-      if (estimate_q8[item + 1] < first_estimate) {
-        first_estimate = estimate_q8[item + 1];
-        first_item_ = item + 1;
-      }
+      const bool temporal_less = estimate_q8[item + 1] < first_estimate;
+      first_estimate = temporal_less ? estimate_q8[item + 1] : first_estimate;
+      first_item_ = temporal_less ? item + 1 : first_item_;
     }
   }
-  // Items estimated far above the cheapest estimate are not priced at all.
+  // Items estimated far above the cheapest estimate are not priced at all. The others are
+  // listed in index order (appended by selects, not branches).
+  allowed_count_ = 0;
+  const double bar = first_estimate + kScreenMarginQ8;
   for (std::size_t c = 0; c < cand_count_; ++c) {
     for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
       const std::size_t pair = c * kMaxReps + r;
       if (!pair_valid_[pair]) continue;
-      item_allowed_[2 * pair] = estimate_q8[2 * pair] <= first_estimate + kScreenMarginQ8;
-      item_allowed_[2 * pair + 1] =
-          !intra_ && estimate_q8[2 * pair + 1] <= first_estimate + kScreenMarginQ8;
+      const bool spatial = estimate_q8[2 * pair] <= bar;
+      const bool temporal = !intra_ && estimate_q8[2 * pair + 1] <= bar;
+      item_allowed_[2 * pair] = spatial;
+      item_allowed_[2 * pair + 1] = temporal;
+      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair);
+      allowed_count_ += spatial;
+      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair + 1);
+      allowed_count_ += temporal;
     }
   }
 }
@@ -446,13 +575,8 @@ RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>&
     std::swap(work, best);
   };
   price(first);
-  for (std::size_t c = 0; c < cand_count_; ++c) {
-    for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
-      const std::size_t item = (c * kMaxReps + r) * 2;
-      if (item != first && item_allowed_[item]) price(item);
-      if (item + 1 != first && item_allowed_[item + 1]) price(item + 1);
-    }
-  }
+  for (std::size_t a = 0; a < allowed_count_; ++a)
+    if (allowed_[a] != first) price(allowed_[a]);
   // A "none" may be one the rule of choose_in_order() passes over; only that order knows.
   if (best_syntax.mode == wire::kResidualNone) return choose_in_order(coded);
   for (std::size_t m = 0; m < count_; ++m) coded[fap_i_[m]] = best[m];
@@ -498,12 +622,14 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
         const std::int64_t prediction = round_in_range(cand.ratio[m] * rep_d);
         spatial[m] = target_[m] - prediction;
         all_zero = all_zero && spatial[m] == 0;
-        if (spatial_bits < budget) spatial_bits += int_cost_q8(*spatial_model_[m], spatial[m]);
+        if (spatial_bits < budget)
+          spatial_bits += priced(*spatial_price_[m], *spatial_model_[m], spatial[m]);
         if (intra_) continue;
         temporal[m] =
             target_[m] -
             (has_prev_[m] ? held_[m] + round_in_range(cand.ratio[m] * motion_d) : prediction);
-        if (temporal_bits < budget) temporal_bits += int_cost_q8(*temporal_model_[m], temporal[m]);
+        if (temporal_bits < budget)
+          temporal_bits += priced(*temporal_price_[m], *temporal_model_[m], temporal[m]);
       }
       if (dropped) continue;
       const std::uint64_t first_cost =
