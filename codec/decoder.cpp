@@ -161,15 +161,13 @@ struct StreamDecoder::Impl {
     state.reset(params);
     state.packet_first_frame = static_cast<std::int64_t>(packet.first_frame);
     codec::RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
-    codec::DecodeSide side{rc};
     std::array<std::int64_t, kFapCount> level{};
     std::array<std::int64_t, kFapCount> motion{};
     std::int64_t previous_bits = 0;
     std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       const bool intra = !state.have_prev;
-      codec::code_frame(side, params, state, syntax, local);
-      if (side.bad) return false;
+      if (!codec::decode_frame(rc, params, state, syntax, &local)) return false;
       if (!codec::reconstruct_levels(params, state, syntax, level, motion)) return false;
       codec::advance_state(params, state, syntax, level, motion);
       FapFrame& frame = out_frames[f];

@@ -563,4 +563,178 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
   state.have_prev = true;
 }
 
+namespace {
+
+// The pattern index of code_pattern_index() (spec 7.3), decoding: the tree's row of models
+// resolved once.
+[[gnu::always_inline]] inline int decode_pattern_index(RangeDecoder& rc, RegionModels& models,
+                                                       const RegionTable& region, int prev_ctx) {
+  const int n = static_cast<int>(region.patterns.size());
+  if (n <= 1) return 0;
+  const int bits = region.tree_bits;
+  BitModel* row = models.pattern_tree.data() + (static_cast<std::size_t>(prev_ctx) << bits);
+  int value = 0;
+  for (int depth = 0; depth < bits; ++depth) {
+    const int remaining = bits - depth - 1;
+    int bit = 0;
+    if ((((value << 1) | 1) << remaining) < n)  // else the 1 branch holds no pattern
+      bit = rc.decode(row[static_cast<std::size_t>((1 << depth) | value)]);
+    value = (value << 1) | bit;
+  }
+  return value;
+}
+
+// decode_int() out of line, for the syntax elements of once a frame (small code).
+[[gnu::noinline]] std::int64_t decode_int_here(RangeDecoder& rc, IntModel& model) {
+  return decode_int(rc, model);
+}
+// decode_int() inlined, for the bins of the regions and plain FAPs.
+[[gnu::always_inline, gnu::flatten]] inline std::int64_t decode_int_inlined(RangeDecoder& rc,
+                                                                            IntModel& model) {
+  return decode_int(rc, model);
+}
+
+// decode_frame() with (Counted) or without a tally: code_frame()'s decoding, in the same
+// order, written for the decoder alone. The frame header and the high-level FAPs (once a
+// frame) use the caller's coder; the regions and plain FAPs (the bins of the frame) a
+// local copy, which no store of a decoded value can alias: range and code stay in
+// registers there (the coder's methods are always inlined, so the copy never escapes).
+template <bool Counted>
+bool decode_frame_with(RangeDecoder& shared, const CodingParams& params, CodingState& state,
+                       FrameSyntax& frame, ElementTally& tally) {
+  Models& m = state.models;
+  const bool intra = !state.have_prev;
+  std::uint64_t mark = 0;
+  if constexpr (Counted) mark = shared.tell_q8();
+  auto account = [&](const RangeDecoder& rc, SyntaxElement element, std::size_t region) {
+    if constexpr (Counted) {
+      const std::uint64_t now = rc.tell_q8();
+      tally.element[static_cast<std::size_t>(element)] += now - mark;
+      if (region != SIZE_MAX) tally.region[region] += now - mark;
+      mark = now;
+    }
+  };
+  bool bad = false;
+  // High-level fields are ints in the data model: a decoded value beyond int is damage.
+  auto small = [&](IntModel& model, int& value) {
+    const std::int64_t v = decode_int_here(shared, model);
+    const bool fits = v >= INT32_MIN && v <= INT32_MAX;
+    bad |= !fits;
+    value = fits ? static_cast<int>(v) : 0;
+  };
+
+  // frame_header()
+  if (intra) {
+    const std::int64_t offset = decode_int_here(shared, m.frame_number_intra);
+    frame.frame_number = static_cast<long>(state.packet_first_frame + offset);
+    if (shared.decode(m.mask_as_header)) {
+      frame.mask = params.header_mask;
+    } else {
+      for (std::size_t i = 0; i < kFapCount; ++i) frame.mask[i] = shared.decode(m.mask_bit[i]) != 0;
+    }
+  } else {
+    if (shared.decode(m.frame_number_next)) {
+      frame.frame_number = state.prev_frame_number + 1;
+    } else {
+      const std::int64_t jump = decode_int_here(shared, m.frame_number_jump);
+      frame.frame_number = static_cast<long>(state.prev_frame_number + jump);
+    }
+    if (shared.decode(m.mask_same)) {
+      frame.mask = state.prev_mask;
+    } else {
+      for (std::size_t i = 0; i < kFapCount; ++i)
+        frame.mask[i] = state.prev_mask[i] != (shared.decode(m.mask_change[i]) != 0);
+    }
+  }
+  account(shared, SyntaxElement::kFrameHeader, SIZE_MAX);
+
+  // high_level()
+  if (frame.mask[0]) {
+    if (!intra && state.prev_mask[0] && shared.decode(m.viseme_same)) {
+      frame.viseme = state.prev_viseme;
+    } else {
+      small(m.viseme_field[0], frame.viseme.select1);
+      small(m.viseme_field[1], frame.viseme.select2);
+      small(m.viseme_field[2], frame.viseme.blend);
+      small(m.viseme_field[3], frame.viseme.def);
+    }
+  }
+  if (frame.mask[1]) {
+    if (!intra && state.prev_mask[1] && shared.decode(m.expression_same)) {
+      frame.expression = state.prev_expression;
+    } else {
+      small(m.expression_field[0], frame.expression.select1);
+      small(m.expression_field[1], frame.expression.intensity1);
+      small(m.expression_field[2], frame.expression.select2);
+      small(m.expression_field[3], frame.expression.intensity2);
+      small(m.expression_field[4], frame.expression.init_face);
+      small(m.expression_field[5], frame.expression.def);
+    }
+  }
+  account(shared, SyntaxElement::kHighLevel, SIZE_MAX);
+
+  RangeDecoder rc = shared;
+  // region(k)
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    const RegionTable& region = params.regions[k];
+    RegionSyntax& rs = frame.region[k];
+    rs.active = region_active(region, frame.mask);
+    if (!rs.active) continue;
+    RegionModels& rm = m.region[k];
+    rs.pattern = decode_pattern_index(rc, rm, region, state.prev_pattern[k] + 1);
+    account(rc, SyntaxElement::kPatternIndex, k);
+    if (intra) {
+      rs.rep = decode_int_inlined(rc, rm.rep_intra[static_cast<std::size_t>(rs.pattern)]);
+    } else {
+      rs.rep = rep_prediction(state, k) + decode_int_inlined(rc, rm.rep_delta);
+    }
+    account(rc, SyntaxElement::kRepValue, k);
+    if (params.patterns_only) {
+      rs.mode = wire::kResidualNone;
+      continue;
+    }
+    const auto mode_ctx = static_cast<std::size_t>(state.prev_mode[k] + 1);
+    if (!rc.decode(rm.mode_coded[mode_ctx])) {
+      rs.mode = wire::kResidualNone;
+    } else if (intra) {
+      rs.mode = wire::kResidualSpatial;
+    } else {
+      rs.mode =
+          rc.decode(rm.mode_temporal[mode_ctx]) ? wire::kResidualTemporal : wire::kResidualSpatial;
+    }
+    account(rc, SyntaxElement::kResidualMode, k);
+    if (rs.mode == wire::kResidualNone) continue;
+    // residual()
+    const std::size_t which = rs.mode == wire::kResidualTemporal ? 1 : 0;
+    for (const std::size_t i : region.index) {
+      if (!frame.mask[i]) continue;
+      frame.coded[i] =
+          decode_int_inlined(rc, m.residual[kModelSlot[i]][which][state.prev_delta_ctx[i]]);
+    }
+    account(rc, SyntaxElement::kResidual, k);
+  }
+
+  // plain_faps()
+  for (const std::size_t i : params.plain) {
+    if (!frame.mask[i]) continue;
+    if (!intra && state.prev_mask[i]) {
+      frame.coded[i] = decode_int_inlined(rc, m.plain_delta[i][state.prev_delta_ctx[i]]);
+    } else {
+      frame.coded[i] = decode_int_inlined(rc, m.plain_intra[i]);
+    }
+  }
+  account(rc, SyntaxElement::kPlainFap, params.regions.size());
+  shared = rc;
+  return !bad;
+}
+
+}  // namespace
+
+bool decode_frame(RangeDecoder& rc, const CodingParams& params, CodingState& state,
+                  FrameSyntax& frame, ElementTally* tally) {
+  if (tally) return decode_frame_with<true>(rc, params, state, frame, *tally);
+  ElementTally unused;
+  return decode_frame_with<false>(rc, params, state, frame, unused);
+}
+
 }  // namespace fapx::codec

@@ -289,6 +289,17 @@ inline int plain_context(const CodingState& state, int fap) {
   return state.prev_delta_ctx[fap_index(fap)];
 }
 
+// A Side may declare `static constexpr bool kKeepsTally = false;`: code_frame then leaves
+// the tally alone (and never calls its tell()).
+template <class Side>
+constexpr bool keeps_tally() {
+  if constexpr (requires { Side::kKeepsTally; }) {
+    return Side::kKeepsTally;
+  } else {
+    return true;
+  }
+}
+
 // frame(): the syntax of one frame, in spec order. Returns false on a syntax error (decoder).
 template <class Side>
 bool code_frame(Side& side, const CodingParams& params, CodingState& state, FrameSyntax& frame,
@@ -296,12 +307,14 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
   Models& m = state.models;
   const bool intra = !state.have_prev;
   auto account = [&](SyntaxElement element, std::size_t region, std::uint64_t& mark) {
+    if constexpr (!keeps_tally<Side>()) return;
     const std::uint64_t now = side.tell();
     tally.element[static_cast<std::size_t>(element)] += now - mark;
     if (region != SIZE_MAX) tally.region[region] += now - mark;
     mark = now;
   };
-  std::uint64_t mark = side.tell();
+  std::uint64_t mark = 0;
+  if constexpr (keeps_tally<Side>()) mark = side.tell();
 
   // frame_header(): frame number and mask.
   if (intra) {
@@ -432,5 +445,14 @@ bool code_frame(Side& side, const CodingParams& params, CodingState& state, Fram
   account(SyntaxElement::kPlainFap, params.regions.size(), mark);
   return true;
 }
+
+// frame() for the decoder: what code_frame(DecodeSide{rc}, ...) does, to the bit (the
+// syntax, the state, the coder and, when tally is not null, the tally), faster: the
+// coder's state is a local copy for the frame, kept in registers (through a reference
+// it would be reloaded after every store of a decoded value), and with a null tally no
+// tell() is computed. Returns false when the frame is damaged (a high-level field
+// beyond int).
+bool decode_frame(RangeDecoder& rc, const CodingParams& params, CodingState& state,
+                  FrameSyntax& frame, ElementTally* tally);
 
 }  // namespace fapx::codec

@@ -42,23 +42,30 @@ inline void encode_int(RangeEncoder& rc, IntModel& model, std::int64_t value) {
   for (int j = k - 2; j >= 0; --j) rc.encode_bypass(static_cast<int>((magnitude >> j) & 1));
 }
 
-inline std::int64_t decode_int(RangeDecoder& rc, IntModel& model) {
-  if (!rc.decode(model.nonzero)) return 0;
+// The zero case first and alone: most coded integers are 0 (residuals, deltas).
+inline std::int64_t decode_nonzero_int(RangeDecoder& rc, IntModel& model) {
   const int negative = rc.decode(model.negative);
+  // ctx(k) = k below the last context: the model pointer walks the array; the rare classes
+  // past it share the last one.
+  BitModel* more = model.more.data();
   int k = 0;
-  while (k < wire::kMaxIntClass &&
-         rc.decode(model.more[static_cast<std::size_t>(class_context(k))]))
-    ++k;
+  while (k < kClassContexts - 1 && rc.decode(more[k])) ++k;
+  if (k == kClassContexts - 1)
+    while (k < wire::kMaxIntClass && rc.decode(more[kClassContexts - 1])) ++k;
   std::uint64_t magnitude = 1;
   if (k > 0) {
-    magnitude = (magnitude << 1) |
-                static_cast<std::uint64_t>(
-                    rc.decode(model.mantissa_top[static_cast<std::size_t>(class_context(k))]));
+    magnitude = 2 | static_cast<std::uint64_t>(
+                        rc.decode(model.mantissa_top[static_cast<std::size_t>(class_context(k))]));
     for (int j = k - 2; j >= 0; --j)
       magnitude = (magnitude << 1) | static_cast<std::uint64_t>(rc.decode_bypass());
   }
   const auto v = static_cast<std::int64_t>(magnitude);
   return negative ? -v : v;
+}
+
+inline std::int64_t decode_int(RangeDecoder& rc, IntModel& model) {
+  if (!rc.decode(model.nonzero)) return 0;
+  return decode_nonzero_int(rc, model);
 }
 
 // What encode_int would cost now, in 1/256 bit (the models are not changed).

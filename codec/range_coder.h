@@ -26,7 +26,7 @@ struct BitModel {
   std::uint16_t count = 0;  // not a char type: stores to it cannot alias the coder state
 
   // Written as selects, not branches: the bit is what the coder cannot predict.
-  void update(int bit) {
+  [[gnu::always_inline]] void update(int bit) {
     const int shift = kAdaptShift[count];
     count = static_cast<std::uint16_t>(count + (count < kMaturedCount));
     const std::uint32_t p = p0;
@@ -122,7 +122,7 @@ class RangeDecoder {
     for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   }
 
-  int decode(BitModel& model) {
+  [[gnu::always_inline]] int decode(BitModel& model) {
     const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
     const int bit = code_ >= bound;
     // Selects rather than a branch on the decoded bit (a mispredicted branch per bin).
@@ -132,7 +132,7 @@ class RangeDecoder {
     normalize();
     return bit;
   }
-  int decode_bypass() {
+  [[gnu::always_inline]] int decode_bypass() {
     range_ >>= 1;
     const int bit = code_ >= range_;
     code_ -= bit ? range_ : 0u;
@@ -143,16 +143,24 @@ class RangeDecoder {
   // True when the code value left the coder's interval: the payload cannot have come
   // from RangeEncoder (a damaged stream).
   bool corrupt() const { return code_ >= range_; }
+  bool operator==(const RangeDecoder&) const = default;
 
  private:
-  void normalize() {
-    while (range_ < wire::kTopValue) {
-      range_ <<= 8;
-      code_ = (code_ << 8) | next_byte();
-      ++shifts_;
-    }
+  // At most two byte shifts: before a bin range >= 2^24, and after it range is one part
+  // of the split, (range >> 16) x p0 or range - that, both >= range / 2^16 >= 2^8 for any
+  // p0 (p0 = 0 leaves range whole); a bypass bin halves range. Two tests, no loop: the
+  // common no-shift case stays one predicted branch.
+  [[gnu::always_inline]] void normalize() {
+    if (range_ >= wire::kTopValue) return;
+    shift_in();
+    if (range_ < wire::kTopValue) shift_in();
   }
-  std::uint32_t next_byte() { return p_ < end_ ? *p_++ : 0u; }
+  [[gnu::always_inline]] void shift_in() {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+    ++shifts_;
+  }
+  [[gnu::always_inline]] std::uint32_t next_byte() { return p_ < end_ ? *p_++ : 0u; }
 
   const std::uint8_t* p_;
   const std::uint8_t* end_;

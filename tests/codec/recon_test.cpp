@@ -2,7 +2,9 @@
 // process (spec/bitstream.md section 8, the per-FAP loops as first written), on random
 // frames: full and holed masks, every residual mode, FAPs that join and leave, values at
 // and beyond the 2^40 level limit. The fast paths of the library must give the same levels,
-// the same damage verdicts and the same state, frame after frame.
+// the same damage verdicts and the same state, frame after frame. And decode_frame(), the
+// decoder's own frame syntax, against code_frame() with DecodeSide (the syntax as both
+// directions run it), on encoded streams and on damaged copies of them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +16,9 @@
 #include <random>
 #include <vector>
 
+#include "codec/encoder.h"
 #include "codec/frame_syntax.h"
+#include "codec/stream_format.h"
 #include "codec_test_support.h"
 #include "patterns/codebook.h"
 
@@ -373,6 +377,232 @@ TEST(Reconstruct, RoundIsHalfAwayFromZeroAsTheSpecWritesIt) {
   EXPECT_FALSE(round_level(std::nan(""), out));
   EXPECT_TRUE(round_level(static_cast<double>(wire::kMaxLevel) - 1, out));
   EXPECT_EQ(out, wire::kMaxLevel - 1);
+}
+
+}  // namespace
+}  // namespace fapx::codec
+
+namespace fapx::codec {
+namespace {
+
+// One decoding path's view of a packet, frame after frame.
+struct PathState {
+  CodingState state;
+  FrameSyntax syntax;
+  ElementTally tally;
+  std::array<std::int64_t, kFapCount> level{};
+  std::array<std::int64_t, kFapCount> motion{};
+};
+
+void expect_same_frame(const CodingParams& params, const PathState& a, const PathState& b,
+                       const std::string& where) {
+  ASSERT_EQ(a.syntax.frame_number, b.syntax.frame_number) << where;
+  ASSERT_EQ(a.syntax.mask, b.syntax.mask) << where;
+  if (a.syntax.mask[0]) {
+    ASSERT_EQ(a.syntax.viseme, b.syntax.viseme) << where;
+  }
+  if (a.syntax.mask[1]) {
+    ASSERT_EQ(a.syntax.expression, b.syntax.expression) << where;
+  }
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    const RegionSyntax& x = a.syntax.region[k];
+    const RegionSyntax& y = b.syntax.region[k];
+    ASSERT_EQ(x.active, y.active) << where << " region " << k;
+    if (!x.active) continue;
+    ASSERT_EQ(x.pattern, y.pattern) << where << " region " << k;
+    ASSERT_EQ(x.rep, y.rep) << where << " region " << k;
+    ASSERT_EQ(x.mode, y.mode) << where << " region " << k;
+  }
+  for (std::size_t i = 0; i < kFapCount; ++i) {
+    if (a.syntax.mask[i]) {
+      ASSERT_EQ(a.syntax.coded[i], b.syntax.coded[i]) << where << " FAP " << i + 1;
+    }
+  }
+  ASSERT_EQ(a.tally.element, b.tally.element) << where;
+  ASSERT_EQ(a.tally.region, b.tally.region) << where;
+}
+
+// Decodes every packet of the stream (payloads damaged by damage_seed when nonzero) both
+// ways; returns the frames decoded and counts the packets that failed.
+long compare_decoding_paths(const std::vector<std::uint8_t>& stream, const Codebook& codebook,
+                            std::uint32_t damage_seed, long& failed_packets) {
+  const HeaderParse header = parse_stream_header(stream);
+  EXPECT_EQ(header.status, ParseStatus::kOk);
+  if (header.status != ParseStatus::kOk) return 0;
+  const StreamHeader& h = header.header;
+  const CodingParams params = make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error,
+                                                 h.patterns_only(), h.fap_mask, "t");
+  std::mt19937 rng(damage_seed);
+  PathState reference, fast;
+  for (PathState* path : {&reference, &fast}) {
+    path->syntax.region.assign(params.regions.size(), RegionSyntax{});
+    path->tally.region.assign(params.regions.size() + 1, 0);
+  }
+  long frames = 0;
+  std::size_t pos = header.size;
+  while (pos < stream.size()) {
+    const PacketParse packet =
+        parse_packet(std::span<const std::uint8_t>(stream).subspan(pos), h.intra_period);
+    EXPECT_EQ(packet.status, ParseStatus::kOk) << "byte " << pos;
+    if (packet.status != ParseStatus::kOk) break;
+    pos += packet.packet.size;
+    std::vector<std::uint8_t> payload(packet.packet.payload.begin(), packet.packet.payload.end());
+    if (damage_seed % 2 == 1 && !payload.empty()) {
+      for (int flips = 1 + static_cast<int>(rng() % 3); flips > 0; --flips)
+        payload[rng() % payload.size()] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    } else if (damage_seed != 0) {
+      // Noise in place of the payload: long unary runs, values beyond any limit.
+      for (std::uint8_t& byte : payload) byte = static_cast<std::uint8_t>(rng() | rng());
+    }
+    for (PathState* path : {&reference, &fast}) {
+      path->state.reset(params);
+      path->state.packet_first_frame = static_cast<std::int64_t>(packet.packet.first_frame);
+    }
+    RangeDecoder reference_rc(payload.data(), payload.data() + payload.size());
+    RangeDecoder fast_rc = reference_rc;
+    // Every other packet without a tally: the coder and the syntax must not depend on it.
+    const bool counted = (pos / 7) % 2 == 0;
+    DecodeSide side{reference_rc};
+    bool packet_failed = false;
+    for (std::uint32_t f = 0; f < packet.packet.frame_count; ++f) {
+      const std::string where = "packet at byte " + std::to_string(pos) + " frame " +
+                                std::to_string(f) + (counted ? "" : " (no tally)");
+      code_frame(side, params, reference.state, reference.syntax, reference.tally);
+      const bool good =
+          decode_frame(fast_rc, params, fast.state, fast.syntax, counted ? &fast.tally : nullptr);
+      if (!counted) fast.tally = reference.tally;
+      EXPECT_EQ(good, !side.bad) << where;
+      EXPECT_TRUE(fast_rc == reference_rc) << where;
+      expect_same_frame(params, reference, fast, where);
+      packet_failed = !good;
+      if (::testing::Test::HasFatalFailure() || !good) break;
+      const bool in_range = reconstruct_levels(params, reference.state, reference.syntax,
+                                               reference.level, reference.motion);
+      EXPECT_EQ(reconstruct_levels(params, fast.state, fast.syntax, fast.level, fast.motion),
+                in_range)
+          << where;
+      packet_failed = !in_range;
+      if (!in_range) break;
+      advance_state(params, reference.state, reference.syntax, reference.level, reference.motion);
+      advance_state(params, fast.state, fast.syntax, fast.level, fast.motion);
+      ++frames;
+      packet_failed = f + 1 == packet.packet.frame_count && reference_rc.corrupt();
+    }
+    failed_packets += packet_failed;
+    if (::testing::Test::HasFatalFailure()) break;
+  }
+  return frames;
+}
+
+struct PathCase {
+  EncodeOptions options;
+  testing::SynthOptions synth;
+};
+
+std::vector<PathCase> path_cases() {
+  std::vector<PathCase> cases;
+  for (int quant : {0, 1, 4, 16}) {
+    PathCase c;
+    c.options.quant = quant;
+    c.synth.frames = 120;
+    c.synth.all_faps = quant != 4;
+    c.synth.seed = static_cast<std::uint32_t>(10 + quant);
+    c.synth.noise = quant == 0 ? 4.0 : 2.0;
+    cases.push_back(c);
+  }
+  PathCase patterns_only;
+  patterns_only.options.patterns_only = true;
+  patterns_only.synth.frames = 120;
+  patterns_only.synth.all_faps = true;
+  cases.push_back(patterns_only);
+  PathCase max_error;
+  max_error.options.max_error = 3.0;
+  max_error.synth.frames = 120;
+  max_error.synth.decimals = true;
+  cases.push_back(max_error);
+  return cases;
+}
+
+// Track with FAPs that leave and come back (holed masks, mask changes, frame jumps).
+Track holed(Track track) {
+  std::mt19937 rng(9);
+  for (std::size_t f = 0; f < track.frames.size(); ++f) {
+    if (f % 9 == 4)
+      for (int fap : {4, 5, 33, 48, 60}) track.frames[f].clear(fap);
+    if (f % 13 == 6) track.frames[f].mask.reset(0);
+    track.frame_numbers.push_back(static_cast<long>(f + (f > 50 ? 3 : 0)));
+  }
+  return track;
+}
+
+TEST(DecodeFrame, SameAsCodeFrameOnEncodedStreams) {
+  for (const Codebook& codebook : {fapx::testing::hand_codebook(), default_codebook()}) {
+    for (const PathCase& c : path_cases()) {
+      for (bool with_holes : {false, true}) {
+        Track track = testing::synth_track(c.synth);
+        if (with_holes) track = holed(std::move(track));
+        const std::vector<std::uint8_t> stream = encode_track(track, codebook, c.options);
+        long failed = 0;
+        EXPECT_EQ(compare_decoding_paths(stream, codebook, 0, failed),
+                  static_cast<long>(track.frames.size()))
+            << codebook.description << " quant " << c.options.quant;
+        EXPECT_EQ(failed, 0);
+        if (HasFatalFailure()) return;
+      }
+    }
+  }
+}
+
+TEST(DecodeFrame, SameAsCodeFrameOnDamagedPayloads) {
+  long failed = 0;
+  long frames = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    const PathCase c = path_cases()[seed % path_cases().size()];
+    Track track = holed(testing::synth_track(c.synth));
+    const Codebook codebook = seed % 2 ? default_codebook() : fapx::testing::hand_codebook();
+    frames +=
+        compare_decoding_paths(encode_track(track, codebook, c.options), codebook, seed, failed);
+    if (HasFatalFailure()) return;
+  }
+  // The damaged payloads decode (the CRC, not the syntax, is what catches most damage).
+  EXPECT_GT(frames, 1000);
+}
+
+// A viseme field beyond int: both paths call the frame damaged, at the same coder state.
+TEST(DecodeFrame, HighLevelFieldBeyondIntIsDamageOnBothPaths) {
+  std::bitset<kFapCount> mask;
+  mask.set(0);
+  mask.set(3);
+  const CodingParams params =
+      make_coding_params(default_codebook(), wire::kQuantModeFapQuant, 1, 0, false, mask, "t");
+  for (const std::int64_t field : {std::int64_t{1} << 31, -(std::int64_t{1} << 31) - 1,
+                                   std::int64_t{INT32_MAX}, std::int64_t{INT32_MIN}}) {
+    CodingState encoder;
+    encoder.reset(params);
+    std::vector<std::uint8_t> payload;
+    RangeEncoder rc(payload);
+    encode_int(rc, encoder.models.frame_number_intra, 0);
+    rc.encode(encoder.models.mask_as_header, 1);
+    encode_int(rc, encoder.models.viseme_field[0], field);
+    for (int j = 0; j < 40; ++j) rc.encode_bypass(j & 1);
+    rc.finish();
+    const bool fits = field <= INT32_MAX && field >= INT32_MIN;
+    PathState reference, fast;
+    for (PathState* path : {&reference, &fast}) {
+      path->state.reset(params);
+      path->syntax.region.assign(params.regions.size(), RegionSyntax{});
+      path->tally.region.assign(params.regions.size() + 1, 0);
+    }
+    RangeDecoder reference_rc(payload.data(), payload.data() + payload.size());
+    RangeDecoder fast_rc = reference_rc;
+    DecodeSide side{reference_rc};
+    code_frame(side, params, reference.state, reference.syntax, reference.tally);
+    EXPECT_EQ(side.bad, !fits) << field;
+    EXPECT_EQ(decode_frame(fast_rc, params, fast.state, fast.syntax, &fast.tally), fits) << field;
+    EXPECT_TRUE(fast_rc == reference_rc);
+    expect_same_frame(params, reference, fast, "field " + std::to_string(field));
+    EXPECT_EQ(fast.syntax.viseme.select1, fits ? static_cast<int>(field) : 0);
+  }
 }
 
 }  // namespace
