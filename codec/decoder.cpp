@@ -167,7 +167,8 @@ struct StreamDecoder::Impl {
     std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       const bool intra = !state.have_prev;
-      if (!codec::decode_frame(rc, params, state, syntax, &local)) return false;
+      if (!codec::decode_frame(rc, params, state, syntax, options.element_stats ? &local : nullptr))
+        return false;
       if (!codec::reconstruct_levels(params, state, syntax, level, motion)) return false;
       codec::advance_state(params, state, syntax, level, motion);
       FapFrame& frame = out_frames[f];
@@ -193,6 +194,7 @@ struct StreamDecoder::Impl {
     const std::int64_t overhead = static_cast<std::int64_t>(8 * packet.size) - coded_bits;
     out_info[0].bits = static_cast<std::uint32_t>(
         std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
+    if (!options.element_stats) return true;
     for (std::size_t e = 0; e < kSyntaxElementCount; ++e) tally.element[e] += local.element[e];
     tally.element[static_cast<std::size_t>(SyntaxElement::kPacketOverhead)] +=
         static_cast<std::uint64_t>(std::max<std::int64_t>(overhead, 0)) * 256;

@@ -23,6 +23,10 @@ namespace fapx {
 struct DecodeOptions {
   const Codebook* external = nullptr;  // used when the stream names a codebook it does not embed
   bool conceal = false;                // hold the last good frame over lost frames
+  // Bits per syntax element and per region in stats() (element_bits, region_bits). Off,
+  // those stay 0 and decoding is faster (no tell() after every element: about 7% of the
+  // instructions of a frame); everything else in stats() and FrameInfo is the same.
+  bool element_stats = true;
 };
 
 // What the stream header says, for callers (stats, the player).

@@ -588,17 +588,16 @@ namespace {
 [[gnu::noinline]] std::int64_t decode_int_here(RangeDecoder& rc, IntModel& model) {
   return decode_int(rc, model);
 }
-// decode_int() inlined, for the bins of the regions and plain FAPs.
-[[gnu::always_inline, gnu::flatten]] inline std::int64_t decode_int_inlined(RangeDecoder& rc,
-                                                                            IntModel& model) {
+// decode_int() inlined, for the bins of the regions and plain FAPs (measured: forcing the
+// nonzero path inline as well made no difference).
+[[gnu::always_inline]] inline std::int64_t decode_int_inlined(RangeDecoder& rc, IntModel& model) {
   return decode_int(rc, model);
 }
 
 // decode_frame() with (Counted) or without a tally: code_frame()'s decoding, in the same
 // order, written for the decoder alone. The frame header and the high-level FAPs (once a
 // frame) use the caller's coder; the regions and plain FAPs (the bins of the frame) a
-// local copy, which no store of a decoded value can alias: range and code stay in
-// registers there (the coder's methods are always inlined, so the copy never escapes).
+// local copy, which no store of a decoded value can alias.
 template <bool Counted>
 bool decode_frame_with(RangeDecoder& shared, const CodingParams& params, CodingState& state,
                        FrameSyntax& frame, ElementTally& tally) {

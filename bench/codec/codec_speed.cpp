@@ -9,8 +9,9 @@
 // decoded integer on two generated sources, over one range decoder and over two and four
 // independent ones interleaved (what a format with several coders per packet would gain).
 // codec_speed --decode-only [FRAMES] [REPEATS]: the four rows of the 68-FAP tracks, each
-// stream encoded once (not timed) and decoded REPEATS times (default 10); for profiling the
-// decoder alone (`perf record build/bench/codec/codec_speed --decode-only`).
+// stream encoded once (not timed) and decoded REPEATS times (default 10) without and with
+// the per-element bit accounting; for profiling the decoder alone (`perf record
+// build/bench/codec/codec_speed --decode-only`).
 #include <time.h>
 
 #include <algorithm>
@@ -121,14 +122,17 @@ struct DecodeTimes {
 };
 
 // Decodes the stream `repeats` times; the frames go to a checksum the compiler must keep.
-DecodeTimes time_decoding(const std::vector<std::uint8_t>& stream, int repeats) {
+DecodeTimes time_decoding(const std::vector<std::uint8_t>& stream, int repeats,
+                          bool element_stats = true) {
   DecodeTimes times;
   double checksum = 0;
   for (int r = 0; r < repeats; ++r) {
     times.frames = 0;
     const double start = cpu_seconds();
+    fapx::DecodeOptions options;
+    options.element_stats = element_stats;
     fapx::StreamDecoder decoder(
-        "speed", fapx::DecodeOptions{},
+        "speed", options,
         [&](const fapx::FapFrame& frame, long, std::uint64_t, const fapx::FrameInfo&) {
           checksum += frame.value[2];
           ++times.frames;
@@ -241,21 +245,33 @@ void coder_bench() {
   }
 }
 
-// The decoder alone: the stream is encoded once, then decoded `repeats` times; prints the
-// fastest run and the mean.
+// The decoder alone: the stream is encoded once, then decoded `repeats` times without the
+// per-element bit accounting (DecodeOptions::element_stats off: what `fapx decode` and the
+// player need) and `repeats` times with it (what `fapx stats` needs), the two interleaved;
+// prints the fastest run and the mean of each.
 void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
                  int repeats) {
   double encode_s = 0;
   const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
-  const DecodeTimes decoded = time_decoding(stream, repeats);
-  const double best = decoded.fastest;
-  const double total = decoded.total;
+  DecodeTimes plain;
+  DecodeTimes counted;
+  for (int r = 0; r < repeats; ++r) {
+    for (const bool element_stats : {false, true}) {
+      const DecodeTimes once = time_decoding(stream, 1, element_stats);
+      DecodeTimes& times = element_stats ? counted : plain;
+      times.fastest = r == 0 ? once.fastest : std::min(times.fastest, once.fastest);
+      times.total += once.total;
+      times.frames = once.frames;
+    }
+  }
   const double n = static_cast<double>(track.size());
+  const bool complete = plain.frames == track.size() && counted.frames == track.size();
   std::printf(
-      "%-9s %-14s %8zu frames, %6.1f bits/frame: decode %9.0f frames/s fastest, %9.0f mean%s\n",
+      "%-9s %-14s %8zu frames, %6.1f bits/frame: decode %9.0f frames/s fastest, %9.0f mean; "
+      "with element stats %9.0f fastest, %9.0f mean%s\n",
       name, patterns_only ? "patterns-only" : "Q=1", track.size(),
-      8.0 * static_cast<double>(stream.size()) / n, n / best, n * repeats / total,
-      decoded.frames == track.size() ? "" : "  FRAME COUNT MISMATCH");
+      8.0 * static_cast<double>(stream.size()) / n, n / plain.fastest, n * repeats / plain.total,
+      n / counted.fastest, n * repeats / counted.total, complete ? "" : "  FRAME COUNT MISMATCH");
 }
 
 }  // namespace
