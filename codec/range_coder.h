@@ -16,9 +16,12 @@ namespace fapx::codec {
 
 inline constexpr std::uint32_t kProbOne = 1u << wire::kProbBits;
 
-// Adaptation: fast while a context is young, then settles at 1/32 per symbol.
+// Adaptation: fast while a context is young, then settles at 1/16 per symbol.
 inline constexpr std::array<std::uint8_t, 12> kAdaptShift = {1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 4, 4};
 inline constexpr std::uint16_t kMaturedCount = 11;
+// min(count + 1, kMaturedCount) as a table: one load in the update of every bin, in place
+// of a compare and an add.
+inline constexpr std::array<std::uint16_t, 12> kNextCount = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 11};
 
 // P(bit == 0) in 1/65536, kept inside [3, 65533] by the update rule.
 struct BitModel {
@@ -28,7 +31,7 @@ struct BitModel {
   // Written as selects, not branches: the bit is what the coder cannot predict.
   [[gnu::always_inline]] void update(int bit) {
     const int shift = kAdaptShift[count];
-    count = static_cast<std::uint16_t>(count + (count < kMaturedCount));
+    count = kNextCount[count];
     const std::uint32_t p = p0;
     const std::uint32_t down = p - (p >> shift);
     const std::uint32_t up = p + ((kProbOne - p) >> shift);
