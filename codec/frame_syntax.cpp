@@ -578,7 +578,7 @@ namespace {
     const int remaining = bits - depth - 1;
     int bit = 0;
     if ((((value << 1) | 1) << remaining) < n)  // else the 1 branch holds no pattern
-      bit = rc.decode(row[static_cast<std::size_t>((1 << depth) | value)]);
+      bit = rc.decode_data(row[static_cast<std::size_t>((1 << depth) | value)]);
     value = (value << 1) | bit;
   }
   return value;

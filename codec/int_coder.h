@@ -44,7 +44,7 @@ inline void encode_int(RangeEncoder& rc, IntModel& model, std::int64_t value) {
 
 // The zero case first and alone: most coded integers are 0 (residuals, deltas).
 inline std::int64_t decode_nonzero_int(RangeDecoder& rc, IntModel& model) {
-  const int negative = rc.decode(model.negative);
+  const int negative = rc.decode_data(model.negative);
   // ctx(k) = k below the last context: the model pointer walks the array; the rare classes
   // past it share the last one.
   BitModel* more = model.more.data();
@@ -54,13 +54,15 @@ inline std::int64_t decode_nonzero_int(RangeDecoder& rc, IntModel& model) {
     while (k < wire::kMaxIntClass && rc.decode(more[kClassContexts - 1])) ++k;
   std::uint64_t magnitude = 1;
   if (k > 0) {
-    magnitude = 2 | static_cast<std::uint64_t>(
-                        rc.decode(model.mantissa_top[static_cast<std::size_t>(class_context(k))]));
+    magnitude = 2 | static_cast<std::uint64_t>(rc.decode_data(
+                        model.mantissa_top[static_cast<std::size_t>(class_context(k))]));
     for (int j = k - 2; j >= 0; --j)
       magnitude = (magnitude << 1) | static_cast<std::uint64_t>(rc.decode_bypass());
   }
+  // -v when negative, as a mask (no select to branch on).
   const auto v = static_cast<std::int64_t>(magnitude);
-  return negative ? -v : v;
+  const std::int64_t sign = -static_cast<std::int64_t>(negative);
+  return (v ^ sign) - sign;
 }
 
 inline std::int64_t decode_int(RangeDecoder& rc, IntModel& model) {

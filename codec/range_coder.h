@@ -37,6 +37,15 @@ struct BitModel {
     const std::uint32_t up = p + ((kProbOne - p) >> shift);
     p0 = static_cast<std::uint16_t>(bit ? down : up);
   }
+  // update() with the bit as a mask (all ones: 1, 0: 0), without a select to branch on.
+  [[gnu::always_inline]] void update_masked(std::uint32_t one) {
+    const int shift = kAdaptShift[count];
+    count = kNextCount[count];
+    const std::uint32_t p = p0;
+    const std::uint32_t down = p - (p >> shift);
+    const std::uint32_t up = p + ((kProbOne - p) >> shift);
+    p0 = static_cast<std::uint16_t>(up + ((down - up) & one));
+  }
 };
 
 // A model starting from a prior: zeros of ones observed (plus one each), with a maturity
@@ -135,12 +144,25 @@ class RangeDecoder {
     normalize();
     return bit;
   }
+  // decode() for a bin whose value only feeds data, never the control flow (a sign, a
+  // mantissa bit, a node of the pattern tree): the same values, written with a mask so
+  // that the compiler cannot make a branch on the bit of it (it does with the selects of
+  // decode(), where the caller branches on the bit anyway).
+  [[gnu::always_inline]] int decode_data(BitModel& model) {
+    const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
+    const std::uint32_t one = 0u - static_cast<std::uint32_t>(code_ >= bound);  // all ones: 1
+    code_ -= bound & one;
+    range_ = bound + ((range_ - bound - bound) & one);  // range - bound when 1 (mod 2^32)
+    model.update_masked(one);
+    normalize();
+    return static_cast<int>(one & 1);
+  }
   [[gnu::always_inline]] int decode_bypass() {
     range_ >>= 1;
-    const int bit = code_ >= range_;
-    code_ -= bit ? range_ : 0u;
+    const std::uint32_t one = 0u - static_cast<std::uint32_t>(code_ >= range_);
+    code_ -= range_ & one;
     normalize();
-    return bit;
+    return static_cast<int>(one & 1);
   }
   std::uint64_t tell_q8() const { return (8 * shifts_ + 32) * 256 - log2_q8(range_); }
   // True when the code value left the coder's interval: the payload cannot have come

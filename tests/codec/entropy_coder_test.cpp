@@ -146,6 +146,54 @@ TEST(BitModel, UpdateFollowsTheSpecRule) {
   EXPECT_LE(zeros.p0, kProbOne - 3);
 }
 
+// decode_data() (the bin written with masks) and update_masked() give decode()'s and
+// update()'s values: bits, models and coder state, over models of every probability and
+// age, the extremes p0 = 1 and 65535 included (and 0 over noise), with bypass bins between.
+TEST(RangeCoder, DataBinsDecodeAsTheBranchingOnes) {
+  std::mt19937 rng(17);
+  std::vector<BitModel> models(64);
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const std::uint32_t edge[] = {1, 2, kProbOne - 1, kProbOne / 2};
+    models[i].p0 = static_cast<std::uint16_t>(i < 4 ? edge[i] : rng() % kProbOne);
+    models[i].count = static_cast<std::uint16_t>(rng() % (kMaturedCount + 1));
+  }
+  std::vector<std::uint8_t> out;
+  RangeEncoder enc(out);
+  std::vector<BitModel> enc_models = models;
+  std::vector<std::size_t> which(30000);
+  for (std::size_t n = 0; n < which.size(); ++n) {
+    which[n] = rng() % (models.size() + 1);  // models.size(): a bypass bin
+    const int bit = static_cast<int>(rng() % 3 == 0);
+    if (which[n] == models.size()) {
+      enc.encode_bypass(bit);
+    } else {
+      enc.encode(enc_models[which[n]], bit);
+    }
+  }
+  enc.finish();
+  // Decoded twice more over noise: the two forms must agree on any bytes, not only on ours.
+  std::vector<std::uint8_t> noise(out.size());
+  for (auto& byte : noise) byte = static_cast<std::uint8_t>(rng());
+  for (const std::vector<std::uint8_t>* bytes : {&out, &noise}) {
+    RangeDecoder branching(bytes->data(), bytes->data() + bytes->size());
+    RangeDecoder masked = branching;
+    std::vector<BitModel> a = models;
+    // p0 = 0 cannot be encoded (a 0 would leave no range) but can be met when decoding.
+    if (bytes == &noise) a[0].p0 = 0;
+    std::vector<BitModel> b = a;
+    for (std::size_t n = 0; n < which.size(); ++n) {
+      if (which[n] == models.size()) {
+        ASSERT_EQ(branching.decode_bypass(), masked.decode_bypass()) << n;
+      } else {
+        ASSERT_EQ(branching.decode(a[which[n]]), masked.decode_data(b[which[n]])) << n;
+        ASSERT_EQ(a[which[n]].p0, b[which[n]].p0) << n;
+        ASSERT_EQ(a[which[n]].count, b[which[n]].count) << n;
+      }
+      ASSERT_TRUE(branching == masked) << n;
+    }
+  }
+}
+
 TEST(BitModel, PriorsFromCounts) {
   const BitModel strong = model_from_counts(990, 10);
   EXPECT_GT(strong.p0, 0.97 * kProbOne);
