@@ -16,9 +16,12 @@ namespace fapx::codec {
 
 inline constexpr std::uint32_t kProbOne = 1u << wire::kProbBits;
 
-// Adaptation: fast while a context is young, then settles at 1/32 per symbol.
+// Adaptation: fast while a context is young, then settles at 1/16 per symbol.
 inline constexpr std::array<std::uint8_t, 12> kAdaptShift = {1, 2, 2, 3, 3, 3, 4, 4, 4, 4, 4, 4};
 inline constexpr std::uint16_t kMaturedCount = 11;
+// min(count + 1, kMaturedCount) as a table: one load in the update of every bin, in place
+// of a compare and an add.
+inline constexpr std::array<std::uint16_t, 12> kNextCount = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 11};
 
 // P(bit == 0) in 1/65536, kept inside [3, 65533] by the update rule.
 struct BitModel {
@@ -26,13 +29,22 @@ struct BitModel {
   std::uint16_t count = 0;  // not a char type: stores to it cannot alias the coder state
 
   // Written as selects, not branches: the bit is what the coder cannot predict.
-  void update(int bit) {
+  [[gnu::always_inline]] void update(int bit) {
     const int shift = kAdaptShift[count];
-    count = static_cast<std::uint16_t>(count + (count < kMaturedCount));
+    count = kNextCount[count];
     const std::uint32_t p = p0;
     const std::uint32_t down = p - (p >> shift);
     const std::uint32_t up = p + ((kProbOne - p) >> shift);
     p0 = static_cast<std::uint16_t>(bit ? down : up);
+  }
+  // update() with the bit as a mask (all ones: 1, 0: 0), without a select to branch on.
+  [[gnu::always_inline]] void update_masked(std::uint32_t one) {
+    const int shift = kAdaptShift[count];
+    count = kNextCount[count];
+    const std::uint32_t p = p0;
+    const std::uint32_t down = p - (p >> shift);
+    const std::uint32_t up = p + ((kProbOne - p) >> shift);
+    p0 = static_cast<std::uint16_t>(up + ((down - up) & one));
   }
 };
 
@@ -122,7 +134,7 @@ class RangeDecoder {
     for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   }
 
-  int decode(BitModel& model) {
+  [[gnu::always_inline]] int decode(BitModel& model) {
     const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
     const int bit = code_ >= bound;
     // Selects rather than a branch on the decoded bit (a mispredicted branch per bin).
@@ -132,27 +144,48 @@ class RangeDecoder {
     normalize();
     return bit;
   }
-  int decode_bypass() {
-    range_ >>= 1;
-    const int bit = code_ >= range_;
-    code_ -= bit ? range_ : 0u;
+  // decode() for a bin whose value only feeds data, never the control flow (a sign, a
+  // mantissa bit, a node of the pattern tree): the same values, written with a mask so
+  // that the compiler cannot make a branch on the bit of it (it does with the selects of
+  // decode(), where the caller branches on the bit anyway).
+  [[gnu::always_inline]] int decode_data(BitModel& model) {
+    const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
+    const std::uint32_t one = 0u - static_cast<std::uint32_t>(code_ >= bound);  // all ones: 1
+    code_ -= bound & one;
+    range_ = bound + ((range_ - bound - bound) & one);  // range - bound when 1 (mod 2^32)
+    model.update_masked(one);
     normalize();
-    return bit;
+    return static_cast<int>(one & 1);
+  }
+  [[gnu::always_inline]] int decode_bypass() {
+    range_ >>= 1;
+    const std::uint32_t one = 0u - static_cast<std::uint32_t>(code_ >= range_);
+    code_ -= range_ & one;
+    normalize();
+    return static_cast<int>(one & 1);
   }
   std::uint64_t tell_q8() const { return (8 * shifts_ + 32) * 256 - log2_q8(range_); }
   // True when the code value left the coder's interval: the payload cannot have come
   // from RangeEncoder (a damaged stream).
   bool corrupt() const { return code_ >= range_; }
+  bool operator==(const RangeDecoder&) const = default;
 
  private:
-  void normalize() {
-    while (range_ < wire::kTopValue) {
-      range_ <<= 8;
-      code_ = (code_ << 8) | next_byte();
-      ++shifts_;
-    }
+  // At most two byte shifts: before a bin range >= 2^24, and after it range is one part
+  // of the split, (range >> 16) x p0 or range - that, both >= range / 2^16 >= 2^8 for any
+  // p0 (p0 = 0 leaves range whole); a bypass bin halves range. Two tests, no loop: the
+  // common no-shift case stays one predicted branch.
+  [[gnu::always_inline]] void normalize() {
+    if (range_ >= wire::kTopValue) return;
+    shift_in();
+    if (range_ < wire::kTopValue) shift_in();
   }
-  std::uint32_t next_byte() { return p_ < end_ ? *p_++ : 0u; }
+  [[gnu::always_inline]] void shift_in() {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+    ++shifts_;
+  }
+  [[gnu::always_inline]] std::uint32_t next_byte() { return p_ < end_ ? *p_++ : 0u; }
 
   const std::uint8_t* p_;
   const std::uint8_t* end_;
