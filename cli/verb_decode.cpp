@@ -79,12 +79,14 @@ void add_decode_command(CLI::App& app) {
     bool mpeg4_stream = false;
     std::vector<std::uint8_t> early;
     std::vector<std::uint8_t> mpeg4_bytes;
-    StreamDecoder decoder(source,
-                          DecodeOptions{args->codebook.empty() ? nullptr : &loaded, args->conceal},
-                          [&](const FapFrame& frame, long number, std::uint64_t, const FrameInfo&) {
-                            track.frames.push_back(frame);
-                            track.frame_numbers.push_back(number);
-                          });
+    StreamDecoder decoder(
+        source,
+        // No per-element bit accounting: decode writes frames only.
+        DecodeOptions{args->codebook.empty() ? nullptr : &loaded, args->conceal, false},
+        [&](const FapFrame& frame, long number, std::uint64_t, const FrameInfo&) {
+          track.frames.push_back(frame);
+          track.frame_numbers.push_back(number);
+        });
     auto route = [&](std::span<const std::uint8_t> bytes) {
       if (mpeg4_stream) {
         mpeg4_bytes.insert(mpeg4_bytes.end(), bytes.begin(), bytes.end());

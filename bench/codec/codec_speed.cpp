@@ -13,6 +13,7 @@
 // the per-element bit accounting; for profiling the decoder alone (`perf record
 // build/bench/codec/codec_speed --decode-only`).
 #include <time.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <array>
@@ -154,11 +155,14 @@ void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patter
   const DecodeTimes decoded = time_decoding(stream, repeats);
   const double decode_s = decoded.fastest;
   const double n = static_cast<double>(track.size());
+  // The CRC-32 of the stream: a change meant to keep the encoder's choices shows here.
+  const auto crc =
+      static_cast<unsigned long>(crc32(0, stream.data(), static_cast<uInt>(stream.size())));
   std::printf(
-      "%-9s %-14s %8zu frames, %6.1f bits/frame: encode %9.0f frames/s (%s), decode %9.0f frames/s "
-      "(%s)%s\n",
+      "%-9s %-14s %8zu frames, %6.1f bits/frame, crc %08lx: encode %9.0f frames/s (%s), decode "
+      "%9.0f frames/s (%s)%s\n",
       name, patterns_only ? "patterns-only" : "Q=1", track.size(),
-      8.0 * static_cast<double>(stream.size()) / n, n / encode_s,
+      8.0 * static_cast<double>(stream.size()) / n, crc, n / encode_s,
       n / encode_s >= 100000 ? "target met" : "BELOW 100,000", n / decode_s,
       n / decode_s >= 1000000 ? "target met" : "BELOW 1,000,000",
       decoded.frames == track.size() ? "" : "  FRAME COUNT MISMATCH");

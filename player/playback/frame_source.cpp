@@ -200,7 +200,7 @@ std::unique_ptr<FrameSource> open_stdin() {
   // .fapx: feed the streaming decoder until its header is known, then go on in the thread.
   shared->fapx_ = true;
   auto decoder = std::make_shared<StreamDecoder>(
-      "<stdin>", DecodeOptions{},
+      "<stdin>", DecodeOptions{nullptr, false, false},  // the player shows no per-element bits
       [shared](const FapFrame& frame, long, std::uint64_t, const FrameInfo& info) {
         shared->push(frame, info);
       });
