@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "codec/model_priors.h"
+#include "codec/vector_clones.h"
 #include "core/error.h"
 
 namespace fapx::codec {
@@ -415,14 +416,7 @@ namespace {
 // The per-FAP part of advance_state(), written without branches over plain arrays so that
 // it vectorises (spec "Velocity", contexts 6.3). Integers only: every version computes the
 // same values. The error sums stay below 2^23 (E <= 4 x 2^20), so they compare as signed.
-// The AVX2 version is picked at load time where the processor has it (GCC, no sanitizer:
-// an ifunc); the default one is plain x86-64.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define FAPX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define FAPX_VECTOR_CLONES
-#endif
+// Built for AVX2 and plain x86-64 (codec/vector_clones.h).
 
 inline std::int64_t decayed(std::int64_t sum, std::int64_t error) {
   const std::int64_t magnitude = error < 0 ? -error : error;
@@ -440,7 +434,7 @@ struct FapInputs {
   std::int64_t* context;         // out: the FAP's context c for the next frame
 };
 
-FAPX_VECTOR_CLONES
+FAPX_AVX2_CLONES
 void advance_faps(CodingState& __restrict state, const FapInputs& in) {
   const std::int64_t* __restrict level = in.level;
   const std::int64_t* __restrict motion = in.motion;
@@ -490,7 +484,7 @@ void advance_faps(CodingState& __restrict state, const FapInputs& in) {
 
 }  // namespace
 
-FAPX_VECTOR_CLONES
+FAPX_AVX2_CLONES
 void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
                     const std::array<std::int64_t, kFapCount>& present,
                     const std::array<double, kFapCount>& step, std::array<double, kFapCount>& out) {
@@ -507,7 +501,7 @@ void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
   }
 }
 
-FAPX_VECTOR_CLONES
+FAPX_AVX2_CLONES
 void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out) {
   static_assert(kFapCount > 64 && kFapCount <= 128);
   const std::uint64_t low = (mask & std::bitset<kFapCount>(~std::uint64_t{0})).to_ullong();

@@ -8,6 +8,7 @@
 
 #include "codec/region_search.h"
 #include "codec/search_rounding.h"
+#include "codec/vector_clones.h"
 
 namespace fapx::codec {
 
@@ -22,14 +23,8 @@ inline void track_rep_error(std::uint32_t& sum, std::int64_t error) {
   sum = static_cast<std::uint32_t>(sum - (sum >> 2) + std::min<std::uint64_t>(magnitude, 1u << 20));
 }
 
-// The search is built twice, for AVX2 (picked at load time where the processor has it:
-// GCC, no sanitizer, an ifunc) and for plain x86-64; both compute the same values.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define FAPX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define FAPX_VECTOR_CLONES
-#endif
+// The search is built for AVX2 and plain x86-64 (codec/vector_clones.h); both compute
+// the same values.
 // The lambdas of the search go into each clone, built for its processor.
 #define FAPX_INLINE __attribute__((always_inline))
 
@@ -101,7 +96,7 @@ void PacketSearch::solve() {
   for (std::size_t k = 0; k < params_->regions.size(); ++k) solve_region(k);
 }
 
-FAPX_VECTOR_CLONES void PacketSearch::solve_region(std::size_t k) {
+FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
   const RegionTable& region = params_->regions[k];
   const std::size_t patterns = region.patterns.size();
   if (patterns == 0) return;

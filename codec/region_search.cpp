@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "codec/search_rounding.h"
+#include "codec/vector_clones.h"
 
 namespace fapx::codec {
 
@@ -40,21 +41,14 @@ std::int64_t rep_candidate(double value) {
   return whole + static_cast<std::int64_t>(rest >= 0.5) - static_cast<std::int64_t>(rest <= -0.5);
 }
 
-// The projection kernels are compiled twice, for AVX2 and plain x86-64, the processor's
-// picked at load time (GCC, no sanitizer: an ifunc), as in frame_syntax.cpp. No FMA: the
-// sums must round as the scalar ones do.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define FAPX_SEARCH_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define FAPX_SEARCH_CLONES
-#endif
+// The projection kernels are built for AVX2 and plain x86-64 (codec/vector_clones.h). No
+// FMA: the sums must round as the scalar ones do.
 
 constexpr std::size_t kPatternLanes = 4;  // the by-FAP table's rows are padded to this
 
 // num[p] = sum over m < count of table[m x stride + p] x y[m], added in the order of m (the
 // same sum as one pattern at a time), for every p < stride.
-FAPX_SEARCH_CLONES
+FAPX_AVX2_CLONES
 void project_on_patterns(const double* __restrict table, std::size_t stride,
                          const double* __restrict y, std::size_t count, double* __restrict num) {
   for (std::size_t p = 0; p < stride; p += kPatternLanes) {
@@ -74,7 +68,7 @@ void project_on_patterns(const double* __restrict table, std::size_t stride,
 }
 
 // error[p] = sum_y2 - num^2 / den (sum_y2 where den is not > 0), for every p < stride.
-FAPX_SEARCH_CLONES
+FAPX_AVX2_CLONES
 void projection_errors(const double* __restrict num, const double* __restrict den,
                        std::size_t stride, double sum_y2, double* __restrict error) {
   for (std::size_t p = 0; p < stride; ++p) {
