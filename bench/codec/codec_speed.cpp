@@ -298,6 +298,17 @@ std::vector<fapx::FapFrame> make_real_track(long frames) {
   return out;
 }
 
+// The target's rows: each generated track of all 68 FAPs at Q=1, then patterns-only.
+template <typename Row>
+void for_each_68_fap_row(long frames, Row row) {
+  const auto keyframes = make_keyframe_track(frames);
+  row("keyframe", keyframes, false);
+  row("keyframe", keyframes, true);
+  const auto noisy = make_noisy_track(frames);
+  row("noisy", noisy, false);
+  row("noisy", noisy, true);
+}
+
 constexpr const char* kUsage =
     "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
     "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
@@ -331,23 +342,17 @@ int main(int argc, char** argv) {
     const long frames = count_argument(argc, argv, 2, 50000);
     const int repeats = static_cast<int>(count_argument(argc, argv, 3, 10));
     std::printf("codec_speed --decode-only: thread CPU time, all 68 FAPs, default codebook\n");
-    const auto keyframes = make_keyframe_track(frames);
-    decode_only("keyframe", keyframes, false, repeats);
-    decode_only("keyframe", keyframes, true, repeats);
-    const auto noisy = make_noisy_track(frames);
-    decode_only("noisy", noisy, false, repeats);
-    decode_only("noisy", noisy, true, repeats);
+    for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
+      decode_only(name, track, patterns_only, repeats);
+    });
     return 0;
   }
   const long frames = count_argument(argc, argv, 1, 200000);
   const int repeats = static_cast<int>(count_argument(argc, argv, 2, 3));
   std::printf("codec_speed: thread CPU time, all 68 FAPs, default codebook\n");
-  const auto keyframes = make_keyframe_track(frames);
-  run("keyframe", keyframes, false, repeats);
-  run("keyframe", keyframes, true, repeats);
-  const auto noisy = make_noisy_track(frames);
-  run("noisy", noisy, false, repeats);
-  run("noisy", noisy, true, repeats);
+  for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
+    run(name, track, patterns_only, repeats);
+  });
   // Not the target's track (48 FAPs, not 68): how the speed depends on the content.
   const auto real = make_real_track(frames);
   if (real.empty()) {
