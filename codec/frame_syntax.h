@@ -222,6 +222,8 @@ struct EncodeSide {
   std::uint64_t tell() const { return rc.tell_q8(); }
 };
 
+// The shared syntax read back. The decoder runs decode_frame() (below) instead; this side
+// is its reference in tests/codec/recon_test.cpp, which holds the two to the same output.
 struct DecodeSide {
   RangeDecoder& rc;
   void bit(BitModel& model, int& bit) { bit = rc.decode(model); }
