@@ -4,6 +4,7 @@ add_library(fapx_codec STATIC
   decoder.cpp
   encoder.cpp
   frame_syntax.cpp
+  packet_lanes.cpp
   range_coder.cpp
   packet_search.cpp
   region_search.cpp

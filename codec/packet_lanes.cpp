@@ -1,0 +1,574 @@
+#include "codec/packet_lanes.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+
+namespace fapx::codec {
+
+namespace {
+
+// An IntModel is 34 BitModels in this order (int_coder.h): the flat layout relies on it.
+constexpr std::uint32_t kIntWords = 34;
+constexpr std::uint32_t kNegative = 1, kMore = 2, kMantissaTop = 18;
+static_assert(sizeof(BitModel) == 4 && sizeof(IntModel) == kIntWords * sizeof(BitModel));
+static_assert(offsetof(IntModel, negative) == kNegative * sizeof(BitModel));
+static_assert(offsetof(IntModel, more) == kMore * sizeof(BitModel));
+static_assert(offsetof(IntModel, mantissa_top) == kMantissaTop * sizeof(BitModel));
+
+// The lanes keep integers in 32 bits: classes up to 14 (|value| < 2^15) are decoded here,
+// a lane that meets class 15 or more is handed back; so is a rep_level beyond 2^30.
+constexpr int kLaneClasses = 15;
+constexpr std::int32_t kLaneRepLimit = 1 << 30;
+
+std::uint32_t word_of(const BitModel& m) {
+  return static_cast<std::uint32_t>(m.p0) | (static_cast<std::uint32_t>(m.count) << 16);
+}
+
+}  // namespace
+
+bool PacketLanes::supported() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+PacketLanes::PacketLanes(const CodingParams& params) : params_(&params) {
+  const Models& m = params.initial;
+  Layout& l = layout_;
+  std::vector<std::uint32_t>& w = initial_;
+  auto bit = [&](const BitModel& model) {
+    w.push_back(word_of(model));
+    return static_cast<std::uint32_t>(w.size() - 1);
+  };
+  auto integer = [&](const IntModel& model) {
+    const auto at = static_cast<std::uint32_t>(w.size());
+    const auto* words = reinterpret_cast<const BitModel*>(&model);
+    for (std::uint32_t j = 0; j < kIntWords; ++j) w.push_back(word_of(words[j]));
+    return at;
+  };
+  // Models a packet may use more than once come first: each lane has its own copy. The
+  // rest (used once per packet, in the intra frame) are read from initial_ as they are.
+  l.frame_number_next = bit(m.frame_number_next);
+  l.mask_same = bit(m.mask_same);
+  l.viseme_same = bit(m.viseme_same);
+  l.expression_same = bit(m.expression_same);
+  l.viseme_field = integer(m.viseme_field[0]);
+  for (std::size_t i = 1; i < m.viseme_field.size(); ++i) integer(m.viseme_field[i]);
+  l.expression_field = integer(m.expression_field[0]);
+  for (std::size_t i = 1; i < m.expression_field.size(); ++i) integer(m.expression_field[i]);
+  l.residual = static_cast<std::uint32_t>(w.size());
+  for (const auto& slot : m.residual)
+    for (const auto& mode : slot)
+      for (const IntModel& model : mode) integer(model);
+  l.plain_delta = static_cast<std::uint32_t>(w.size());
+  for (const std::uint8_t i : params.plain)
+    for (const IntModel& model : m.plain_delta[i]) integer(model);
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    const RegionModels& r = m.region[k];
+    l.pattern_tree.push_back(static_cast<std::uint32_t>(w.size()));
+    for (const BitModel& node : r.pattern_tree) bit(node);
+    l.rep_delta.push_back(integer(r.rep_delta));
+    l.mode_coded.push_back(static_cast<std::uint32_t>(w.size()));
+    for (const BitModel& model : r.mode_coded) bit(model);
+    l.mode_temporal.push_back(static_cast<std::uint32_t>(w.size()));
+    for (const BitModel& model : r.mode_temporal) bit(model);
+  }
+  l.count = static_cast<std::uint32_t>(w.size());
+  l.frame_number_intra = integer(m.frame_number_intra);
+  l.mask_as_header = bit(m.mask_as_header);
+  l.plain_intra = static_cast<std::uint32_t>(w.size());
+  for (const std::uint8_t i : params.plain) integer(m.plain_intra[i]);
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    l.rep_intra.push_back(static_cast<std::uint32_t>(w.size()));
+    for (const IntModel& model : m.region[k].rep_intra) integer(model);
+  }
+  models_.assign(static_cast<std::size_t>(l.count) * kLanes, 0);
+  for (const RegionTable& region : params.regions) {
+    RegionPlan plan;
+    plan.patterns = static_cast<int>(region.patterns.size());
+    plan.tree_bits = region.tree_bits;
+    for (const std::uint8_t i : region.index)
+      if (params.header_mask.test(i)) plan.faps.push_back(i);
+    plan.active = region_active(region, params.header_mask);
+    plan_.push_back(std::move(plan));
+  }
+  for (std::size_t j = 0; j < params.plain.size(); ++j) {
+    if (!params.header_mask.test(params.plain[j])) continue;
+    plain_.push_back(params.plain[j]);
+    plain_slot_.push_back(static_cast<std::uint32_t>(j));
+  }
+  usable_ = params.regions.size() <= wire::kMaxRegions && w.size() < (1u << 26);
+}
+
+// GCC 12's AVX-512 headers start some intrinsics from _mm512_undefined_epi32(), which its
+// own -W(maybe-)uninitialized then reports (a false positive; as in player/raster).
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+
+namespace {
+
+#define FAPX_LANES_TARGET __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl")))
+#define FAPX_LANES_INLINE FAPX_LANES_TARGET __attribute__((always_inline)) inline
+
+// 16 range decoders (spec 5.2), one per lane, and what the bins read and write.
+struct Lanes {
+  __m512i range, code, pos, end, shifts;
+  __mmask16 alive;             // lanes still on the common path
+  std::uint32_t* models;       // [index][lane]
+  const std::uint32_t* fixed;  // initial words, [index]
+  const std::uint8_t* bytes;
+};
+
+FAPX_LANES_INLINE __m512i lane_ids() {
+  return _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+}
+
+// Next payload byte of the lanes in m (0 past a lane's end), into code; pos moves on.
+FAPX_LANES_INLINE void read_byte(Lanes& c, __mmask16 m) {
+  const __mmask16 inside = m & _mm512_cmplt_epu32_mask(c.pos, c.end);
+  const __m512i word =
+      _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), inside, c.pos, c.bytes, 1);
+  const __m512i byte = _mm512_and_si512(word, _mm512_set1_epi32(0xFF));
+  c.code = _mm512_mask_or_epi32(c.code, m, _mm512_slli_epi32(c.code, 8), byte);
+  c.pos = _mm512_mask_add_epi32(c.pos, inside, c.pos, _mm512_set1_epi32(1));
+}
+
+// normalise: at most two byte shifts after a bin (range_coder.h says why).
+FAPX_LANES_INLINE void normalize(Lanes& c, __mmask16 act) {
+  const __m512i top = _mm512_set1_epi32(static_cast<int>(wire::kTopValue));
+  for (int round = 0; round < 2; ++round) {
+    const __mmask16 need = act & _mm512_cmplt_epu32_mask(c.range, top);
+    if (!need) return;
+    c.range = _mm512_mask_slli_epi32(c.range, need, c.range, 8);
+    c.shifts = _mm512_mask_add_epi32(c.shifts, need, c.shifts, _mm512_set1_epi32(1));
+    read_byte(c, need);
+  }
+}
+
+// bit(m) of spec 5.1-5.2 in the lanes of act, with each lane's model word w; returns the
+// lanes that decoded 1 and leaves the updated words in w.
+FAPX_LANES_INLINE __mmask16 bin_word(Lanes& c, __mmask16 act, __m512i& w) {
+  const __m512i p0 = _mm512_and_si512(w, _mm512_set1_epi32(0xFFFF));
+  const __m512i count = _mm512_srli_epi32(w, 16);
+  const __m512i bound = _mm512_mullo_epi32(_mm512_srli_epi32(c.range, 16), p0);
+  const __mmask16 one = act & _mm512_cmpge_epu32_mask(c.code, bound);
+  const __mmask16 zero = act & static_cast<__mmask16>(~one);
+  c.code = _mm512_mask_sub_epi32(c.code, one, c.code, bound);
+  c.range = _mm512_mask_sub_epi32(c.range, one, c.range, bound);
+  c.range = _mm512_mask_mov_epi32(c.range, zero, bound);
+  // kAdaptShift and kNextCount (range_coder.h), indexed by the count (0..11).
+  const __m512i shift_table = _mm512_set_epi32(0, 0, 0, 0, 4, 4, 4, 4, 4, 4, 3, 3, 3, 2, 2, 1);
+  const __m512i next_table = _mm512_set_epi32(0, 0, 0, 0, 11, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1);
+  const __m512i shift = _mm512_permutexvar_epi32(count, shift_table);
+  const __m512i next = _mm512_permutexvar_epi32(count, next_table);
+  const __m512i down = _mm512_sub_epi32(p0, _mm512_srlv_epi32(p0, shift));
+  const __m512i up = _mm512_add_epi32(
+      p0, _mm512_srlv_epi32(_mm512_sub_epi32(_mm512_set1_epi32(1 << 16), p0), shift));
+  const __m512i p = _mm512_mask_blend_epi32(one, up, down);
+  w = _mm512_or_si512(p, _mm512_slli_epi32(next, 16));
+  normalize(c, act);
+  return one;
+}
+
+// A bin of a model each lane keeps (index[lane] into the lane models).
+FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
+  act &= c.alive;
+  if (!act) return 0;
+  const __m512i at = _mm512_add_epi32(_mm512_slli_epi32(index, 4), lane_ids());
+  __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), act, at, c.models, 4);
+  const __mmask16 one = bin_word(c, act, w);
+  _mm512_mask_i32scatter_epi32(c.models, act, at, w, 4);
+  return one;
+}
+
+// A bin of a model used once per packet: its initial word, not written back.
+FAPX_LANES_INLINE __mmask16 bin_once(Lanes& c, __mmask16 act, __m512i index) {
+  act &= c.alive;
+  if (!act) return 0;
+  __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), act, index, c.fixed, 4);
+  return bin_word(c, act, w);
+}
+
+FAPX_LANES_INLINE __mmask16 bypass(Lanes& c, __mmask16 act) {
+  c.range = _mm512_mask_srli_epi32(c.range, act, c.range, 1);
+  const __mmask16 one = act & _mm512_cmpge_epu32_mask(c.code, c.range);
+  c.code = _mm512_mask_sub_epi32(c.code, one, c.code, c.range);
+  normalize(c, act);
+  return one;
+}
+
+// int(m) of spec 5.3 in the lanes of act; base[lane] is the index of the IntModel's first
+// word. Once: the models are read from the initial words (each of its bins is used at
+// most once in an integer of class < 15).
+template <bool Once>
+FAPX_LANES_INLINE __mmask16 int_bin(Lanes& c, __mmask16 act, __m512i index) {
+  if constexpr (Once) {
+    return bin_once(c, act, index);
+  } else {
+    return bin(c, act, index);
+  }
+}
+
+template <bool Once>
+FAPX_LANES_INLINE __m512i decode_int(Lanes& c, __mmask16 act, __m512i base) {
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i one = _mm512_set1_epi32(1);
+  __mmask16 nonzero = int_bin<Once>(c, act, base);
+  if (!nonzero) return zero;
+  const __mmask16 negative =
+      int_bin<Once>(c, nonzero, _mm512_add_epi32(base, _mm512_set1_epi32(kNegative)));
+  __m512i k = zero;
+  __mmask16 going = nonzero;
+  for (int j = 0; j < kLaneClasses && going; ++j) {
+    going = int_bin<Once>(c, going,
+                          _mm512_add_epi32(base, _mm512_set1_epi32(static_cast<int>(kMore) + j)));
+    k = _mm512_mask_add_epi32(k, going, k, one);
+  }
+  // Lanes still going have a class of 15 or more: beyond the lanes.
+  c.alive &= static_cast<__mmask16>(~going);
+  nonzero &= c.alive;
+  __m512i magnitude = one;
+  const __mmask16 with_top = nonzero & _mm512_cmpgt_epi32_mask(k, zero);
+  if (with_top) {
+    const __m512i top_index =
+        _mm512_add_epi32(base, _mm512_add_epi32(k, _mm512_set1_epi32(kMantissaTop)));
+    const __mmask16 top = int_bin<Once>(c, with_top, top_index);
+    magnitude = _mm512_mask_mov_epi32(magnitude, with_top, _mm512_set1_epi32(2));
+    magnitude = _mm512_mask_or_epi32(magnitude, top, magnitude, one);
+    for (int j = 1;; ++j) {
+      const __mmask16 low = nonzero & _mm512_cmpgt_epi32_mask(k, _mm512_set1_epi32(j));
+      if (!low) break;
+      const __mmask16 b = bypass(c, low);
+      magnitude = _mm512_mask_slli_epi32(magnitude, low, magnitude, 1);
+      magnitude = _mm512_mask_or_epi32(magnitude, b, magnitude, one);
+    }
+  }
+  const __m512i value = _mm512_mask_sub_epi32(magnitude, negative, zero, magnitude);
+  return _mm512_maskz_mov_epi32(nonzero, value);
+}
+
+// min(|v|, 2): the context c of spec 6.3.
+FAPX_LANES_INLINE __m512i context_of(__m512i v) {
+  return _mm512_min_epu32(_mm512_abs_epi32(v), _mm512_set1_epi32(kPlainContexts - 1));
+}
+
+// E - (E >> 2) + min(|e|, 2^20) (spec 8, velocity), E < 2^23.
+FAPX_LANES_INLINE __m512i decayed(__m512i sum, __m512i error) {
+  const __m512i capped = _mm512_min_epu32(_mm512_abs_epi32(error), _mm512_set1_epi32(1 << 20));
+  return _mm512_add_epi32(_mm512_sub_epi32(sum, _mm512_srli_epi32(sum, 2)), capped);
+}
+
+FAPX_LANES_INLINE __m512i splat(std::uint32_t v) { return _mm512_set1_epi32(static_cast<int>(v)); }
+
+// The fields of FAP 1 or 2 (spec 7.2): in an inter frame, only the lanes whose `same` bin
+// is 0 decode new ones.
+FAPX_LANES_INLINE void high_level_fields(Lanes& c, bool intra, __m512i* values, int count,
+                                         std::uint32_t base, std::uint32_t same_model) {
+  __mmask16 fresh = c.alive;
+  if (!intra) fresh &= static_cast<__mmask16>(~bin(c, c.alive, splat(same_model)));
+  for (int i = 0; i < count && fresh; ++i)
+    values[i] = _mm512_mask_mov_epi32(
+        values[i], fresh,
+        decode_int<false>(c, fresh, splat(base + static_cast<std::uint32_t>(i) * kIntWords)));
+}
+
+FAPX_LANES_INLINE void store(__m512i v, std::int32_t* out) {
+  _mm512_storeu_si512(reinterpret_cast<void*>(out), v);
+}
+
+struct LaneJob {
+  const CodingParams* params;
+  const PacketLanes::Layout* layout;
+  const std::vector<PacketLanes::RegionPlan>* regions;
+  const std::vector<std::uint8_t>* plain;        // fap_index() of the plain FAPs in the header mask
+  const std::vector<std::uint32_t>* plain_slot;  // their place in the layout's plain models
+  std::uint32_t frame_count;
+  std::size_t lanes;
+  const std::int64_t* first_frame;
+  std::vector<LaneResult>* out;
+};
+
+// The frame syntax of spec 7 with the state of spec 8 that the syntax needs (previous
+// pattern, rep_level and mode per region, the rep_level velocity, the contexts c), in
+// lanes; the levels are left to reconstruct_levels().
+FAPX_LANES_TARGET void run_lanes(Lanes& c, const LaneJob& job) {
+  const CodingParams& params = *job.params;
+  const PacketLanes::Layout& l = *job.layout;
+  const std::vector<PacketLanes::RegionPlan>& regions = *job.regions;
+  const std::size_t region_count = regions.size();
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i one = _mm512_set1_epi32(1);
+
+  __m512i ctx[kFapCount];
+  for (auto& v : ctx) v = one;
+  __m512i coded[kFapCount];
+  for (auto& v : coded) v = zero;
+  __m512i prev_pattern[wire::kMaxRegions], prev_rep[wire::kMaxRegions],
+      prev_mode[wire::kMaxRegions], pattern[wire::kMaxRegions], rep[wire::kMaxRegions],
+      mode[wire::kMaxRegions], last_change[wire::kMaxRegions], err_hold[wire::kMaxRegions],
+      err_velocity[wire::kMaxRegions], next_velocity[wire::kMaxRegions];
+  __mmask16 have_change[wire::kMaxRegions];
+  for (std::size_t k = 0; k < region_count; ++k) {
+    prev_pattern[k] = _mm512_set1_epi32(-1);
+    prev_mode[k] = _mm512_set1_epi32(-1);
+    prev_rep[k] = last_change[k] = err_hold[k] = err_velocity[k] = next_velocity[k] = zero;
+    pattern[k] = rep[k] = mode[k] = zero;
+    have_change[k] = 0;
+  }
+  __m512i viseme[kVisemeFieldCount], expression[kExpressionFieldCount];
+  for (auto& v : viseme) v = zero;
+  for (auto& v : expression) v = zero;
+  const bool has_viseme = params.header_mask.test(0);
+  const bool has_expression = params.header_mask.test(1);
+
+  alignas(64) std::int32_t lane_value[PacketLanes::kLanes];
+  alignas(64) std::int32_t frame_offset[PacketLanes::kLanes] = {};
+  std::vector<LaneResult>& out = *job.out;
+
+  for (std::uint32_t f = 0; f < job.frame_count; ++f) {
+    const bool intra = f == 0;
+    // frame_header(): the lanes stay on the path of frames numbered one after another
+    // with the stream header's mask.
+    if (intra) {
+      store(decode_int<true>(c, c.alive, splat(l.frame_number_intra)), frame_offset);
+      c.alive &= bin_once(c, c.alive, splat(l.mask_as_header));
+    } else {
+      c.alive &= bin(c, c.alive, splat(l.frame_number_next));
+      c.alive &= bin(c, c.alive, splat(l.mask_same));
+    }
+    // high_level()
+    if (has_viseme)
+      high_level_fields(c, intra, viseme, kVisemeFieldCount, l.viseme_field, l.viseme_same);
+    if (has_expression)
+      high_level_fields(c, intra, expression, kExpressionFieldCount, l.expression_field,
+                        l.expression_same);
+
+    // region(k)
+    for (std::size_t k = 0; k < region_count; ++k) {
+      const PacketLanes::RegionPlan& plan = regions[k];
+      if (!plan.active) continue;
+      __m512i value = zero;
+      if (plan.patterns > 1) {
+        const int bits = plan.tree_bits;
+        const __m512i row = _mm512_add_epi32(
+            splat(l.pattern_tree[k]),
+            _mm512_slli_epi32(_mm512_add_epi32(prev_pattern[k], one), static_cast<unsigned>(bits)));
+        const __m512i n = _mm512_set1_epi32(plan.patterns);
+        for (int depth = 0; depth < bits; ++depth) {
+          const int remaining = bits - depth - 1;
+          const __m512i widened = _mm512_slli_epi32(
+              _mm512_or_si512(_mm512_slli_epi32(value, 1), one), static_cast<unsigned>(remaining));
+          const __mmask16 open = c.alive & _mm512_cmplt_epi32_mask(widened, n);
+          const __m512i node = _mm512_or_si512(_mm512_set1_epi32(1 << depth), value);
+          const __mmask16 b = bin(c, open, _mm512_add_epi32(row, node));
+          value = _mm512_mask_or_epi32(_mm512_slli_epi32(value, 1), b, _mm512_slli_epi32(value, 1),
+                                       one);
+        }
+      }
+      pattern[k] = value;
+      if (intra) {
+        const __m512i base =
+            _mm512_add_epi32(splat(l.rep_intra[k]), _mm512_mullo_epi32(value, splat(kIntWords)));
+        rep[k] = decode_int<true>(c, c.alive, base);
+      } else {
+        const __m512i delta = decode_int<false>(c, c.alive, splat(l.rep_delta[k]));
+        rep[k] = _mm512_add_epi32(_mm512_add_epi32(prev_rep[k], next_velocity[k]), delta);
+        const __m512i limit = _mm512_set1_epi32(kLaneRepLimit);
+        c.alive &= _mm512_cmplt_epi32_mask(_mm512_abs_epi32(rep[k]), limit);
+      }
+      if (params.patterns_only) {
+        mode[k] = _mm512_set1_epi32(wire::kResidualNone);
+        for (const std::uint8_t i : plan.faps) ctx[i] = zero;
+        continue;
+      }
+      const __m512i mode_context = _mm512_add_epi32(prev_mode[k], one);
+      const __mmask16 with_residual =
+          bin(c, c.alive, _mm512_add_epi32(splat(l.mode_coded[k]), mode_context));
+      __mmask16 temporal = 0;
+      if (!intra)
+        temporal = bin(c, with_residual, _mm512_add_epi32(splat(l.mode_temporal[k]), mode_context));
+      __m512i m = _mm512_set1_epi32(wire::kResidualNone);
+      m = _mm512_mask_mov_epi32(m, with_residual, _mm512_set1_epi32(wire::kResidualSpatial));
+      m = _mm512_mask_mov_epi32(m, temporal, _mm512_set1_epi32(wire::kResidualTemporal));
+      mode[k] = m;
+      // residual(): residual[slot][spatial 0 / temporal 1][c]
+      const __m512i which = _mm512_maskz_mov_epi32(temporal, splat(3 * kIntWords));
+      for (const std::uint8_t i : plan.faps) {
+        const std::uint32_t slot_base =
+            l.residual + static_cast<std::uint32_t>(model_slot(i)) * 6 * kIntWords;
+        const __m512i base = _mm512_add_epi32(_mm512_add_epi32(splat(slot_base), which),
+                                              _mm512_mullo_epi32(ctx[i], splat(kIntWords)));
+        const __m512i v = decode_int<false>(c, with_residual, base);
+        coded[i] = v;
+        ctx[i] = _mm512_maskz_mov_epi32(with_residual, context_of(v));
+      }
+    }
+
+    // plain_faps(): the mask is the same in every frame, so inter frames code deltas.
+    for (std::size_t j = 0; j < job.plain->size(); ++j) {
+      const std::uint8_t i = (*job.plain)[j];
+      const std::uint32_t at = (*job.plain_slot)[j];
+      if (intra) {
+        coded[i] = decode_int<true>(c, c.alive, splat(l.plain_intra + at * kIntWords));
+        ctx[i] = one;
+      } else {
+        const __m512i base = _mm512_add_epi32(splat(l.plain_delta + at * 3 * kIntWords),
+                                              _mm512_mullo_epi32(ctx[i], splat(kIntWords)));
+        coded[i] = decode_int<false>(c, c.alive, base);
+        ctx[i] = context_of(coded[i]);
+      }
+    }
+
+    // The frame's syntax into each lane's FrameSyntax, and tell_q8().
+    alignas(64) std::int32_t range[PacketLanes::kLanes], shifts[PacketLanes::kLanes];
+    store(c.range, range);
+    store(c.shifts, shifts);
+    for (std::size_t lane = 0; lane < job.lanes; ++lane) {
+      LaneResult& r = out[lane];
+      const auto bits = static_cast<std::uint32_t>(range[lane]);
+      r.tell_q8[f] =
+          (8 * static_cast<std::uint64_t>(static_cast<std::uint32_t>(shifts[lane])) + 32) * 256 -
+          (bits >= wire::kTopValue ? log2_q8(bits) : 0);
+      FrameSyntax& fs = r.frames[f];
+      fs.frame_number = intra ? static_cast<long>(job.first_frame[lane] + frame_offset[lane])
+                              : r.frames[f - 1].frame_number + 1;
+      fs.mask = params.header_mask;
+    }
+    if (has_viseme) {
+      alignas(64) std::int32_t v[kVisemeFieldCount][PacketLanes::kLanes];
+      for (int i = 0; i < kVisemeFieldCount; ++i) store(viseme[i], v[i]);
+      for (std::size_t lane = 0; lane < job.lanes; ++lane)
+        out[lane].frames[f].viseme = Viseme{v[0][lane], v[1][lane], v[2][lane], v[3][lane]};
+    }
+    if (has_expression) {
+      alignas(64) std::int32_t v[kExpressionFieldCount][PacketLanes::kLanes];
+      for (int i = 0; i < kExpressionFieldCount; ++i) store(expression[i], v[i]);
+      for (std::size_t lane = 0; lane < job.lanes; ++lane)
+        out[lane].frames[f].expression =
+            Expression{v[0][lane], v[1][lane], v[2][lane], v[3][lane], v[4][lane], v[5][lane]};
+    }
+    alignas(64) std::int32_t lane_pattern[PacketLanes::kLanes], lane_rep[PacketLanes::kLanes],
+        lane_mode[PacketLanes::kLanes];
+    for (std::size_t k = 0; k < region_count; ++k) {
+      const bool active = regions[k].active;
+      if (active) {
+        store(pattern[k], lane_pattern);
+        store(rep[k], lane_rep);
+        store(mode[k], lane_mode);
+      }
+      for (std::size_t lane = 0; lane < job.lanes; ++lane) {
+        RegionSyntax& rs = out[lane].frames[f].region[k];
+        rs.active = active;
+        if (!active) continue;
+        rs.pattern = lane_pattern[lane];
+        rs.rep = lane_rep[lane];
+        rs.mode = lane_mode[lane];
+      }
+    }
+    for (std::size_t i = 0; i < kFapCount; ++i) {
+      if (!params.header_mask.test(i)) continue;
+      store(coded[i], lane_value);
+      for (std::size_t lane = 0; lane < job.lanes; ++lane)
+        out[lane].frames[f].coded[i] = lane_value[lane];
+    }
+
+    // advance_state()'s part the syntax needs: the previous region syntax and the rep_level
+    // velocity (spec 8).
+    for (std::size_t k = 0; k < region_count; ++k) {
+      if (!regions[k].active) continue;
+      if (!intra) {
+        const __m512i change = _mm512_sub_epi32(rep[k], prev_rep[k]);
+        err_hold[k] = decayed(err_hold[k], change);
+        err_velocity[k] = _mm512_mask_mov_epi32(
+            err_velocity[k], have_change[k],
+            decayed(err_velocity[k], _mm512_sub_epi32(change, last_change[k])));
+        last_change[k] = change;
+        have_change[k] = 0xFFFF;
+      }
+      const __mmask16 use = have_change[k] & _mm512_cmplt_epi32_mask(err_velocity[k], err_hold[k]);
+      next_velocity[k] = _mm512_maskz_mov_epi32(use, last_change[k]);
+      prev_pattern[k] = pattern[k];
+      prev_rep[k] = rep[k];
+      prev_mode[k] = mode[k];
+    }
+    if (!c.alive) break;
+  }
+  // A payload that ends with code >= range is damaged (spec 5.2).
+  c.alive &= _mm512_cmplt_epu32_mask(c.code, c.range);
+}
+
+FAPX_LANES_TARGET void start_lanes(Lanes& c, const std::uint32_t* begin, const std::uint32_t* end,
+                                   std::size_t lanes) {
+  alignas(64) std::uint32_t b[PacketLanes::kLanes] = {};
+  alignas(64) std::uint32_t e[PacketLanes::kLanes] = {};
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    b[lane] = begin[lane];
+    e[lane] = end[lane];
+  }
+  c.pos = _mm512_load_si512(b);
+  c.end = _mm512_load_si512(e);
+  c.range = _mm512_set1_epi32(-1);
+  c.code = _mm512_setzero_si512();
+  c.shifts = _mm512_setzero_si512();
+  c.alive = static_cast<__mmask16>((1u << lanes) - 1);
+  for (int i = 0; i < 4; ++i) read_byte(c, c.alive);
+}
+
+FAPX_LANES_TARGET void spread_models(std::uint32_t* models, const std::uint32_t* initial,
+                                     std::uint32_t count) {
+  for (std::uint32_t j = 0; j < count; ++j)
+    _mm512_storeu_si512(reinterpret_cast<void*>(models + 16 * static_cast<std::size_t>(j)),
+                        _mm512_set1_epi32(static_cast<int>(initial[j])));
+}
+
+}  // namespace
+
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t frame_count,
+                         std::vector<LaneResult>& out) {
+  const CodingParams& params = *params_;
+  const std::size_t lanes = packets.size();
+  if (out.size() < lanes) out.resize(lanes);
+  // The payloads one after another, then 3 bytes for the 4-byte gathers of the last byte.
+  bytes_.clear();
+  std::uint32_t begin[kLanes] = {}, end[kLanes] = {};
+  std::int64_t first_frame[kLanes] = {};
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    begin[lane] = static_cast<std::uint32_t>(bytes_.size());
+    bytes_.insert(bytes_.end(), packets[lane].payload.begin(), packets[lane].payload.end());
+    end[lane] = static_cast<std::uint32_t>(bytes_.size());
+    first_frame[lane] = packets[lane].first_frame;
+  }
+  bytes_.resize(bytes_.size() + 4, 0);
+  for (std::size_t lane = 0; lane < lanes; ++lane) {
+    LaneResult& r = out[lane];
+    if (r.frames.size() < frame_count) r.frames.resize(frame_count);
+    for (FrameSyntax& fs : r.frames) fs.region.resize(params.regions.size());
+    r.tell_q8.resize(frame_count);
+  }
+  spread_models(models_.data(), initial_.data(), layout_.count);
+  Lanes c{};
+  c.models = models_.data();
+  c.fixed = initial_.data();
+  c.bytes = bytes_.data();
+  start_lanes(c, begin, end, lanes);
+  const LaneJob job{&params,     &layout_, &plan_,      &plain_, &plain_slot_,
+                    frame_count, lanes,    first_frame, &out};
+  run_lanes(c, job);
+  for (std::size_t lane = 0; lane < lanes; ++lane) out[lane].ok = (c.alive >> lane) & 1;
+}
+
+}  // namespace fapx::codec

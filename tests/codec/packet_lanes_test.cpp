@@ -1,0 +1,246 @@
+// The batch decoder's lanes (codec/packet_lanes.h) against decode_frame(), the decoder of
+// one packet: on every packet a lane keeps, the same syntax frame by frame and the same
+// tell(); the packets a lane gives back are the ones off its path (mask changes, frame
+// jumps, damage), never a packet it could have decoded wrongly.
+#include "codec/packet_lanes.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "codec/codec_test_support.h"
+#include "codec/encoder.h"
+#include "codec/frame_syntax.h"
+#include "codec/stream_format.h"
+
+namespace fapx::codec {
+namespace {
+
+struct Packet {
+  std::vector<std::uint8_t> payload;
+  std::int64_t first_frame = 0;
+  std::uint32_t frame_count = 0;
+};
+
+struct ScalarPacket {
+  bool syntax_good = true;  // decode_frame() accepted every frame and the payload's end
+  std::vector<FrameSyntax> frames;
+  std::vector<std::uint64_t> tell_q8;
+};
+
+// The one-packet decoder's syntax of a packet (decoder.cpp's loop without the output).
+ScalarPacket decode_one_by_one(const CodingParams& params, const Packet& packet) {
+  ScalarPacket out;
+  CodingState state;
+  state.reset(params);
+  state.packet_first_frame = packet.first_frame;
+  RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
+  FrameSyntax syntax;
+  syntax.region.assign(params.regions.size(), RegionSyntax{});
+  std::array<std::int64_t, kFapCount> level{};
+  std::array<std::int64_t, kFapCount> motion{};
+  for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
+    if (!decode_frame(rc, params, state, syntax, nullptr)) {
+      out.syntax_good = false;
+      return out;
+    }
+    out.frames.push_back(syntax);
+    out.tell_q8.push_back(rc.tell_q8());
+    // The levels only matter to the syntax through the state advance_state() keeps; a
+    // level out of range ends the packet in the decoder, after the syntax was read.
+    if (!reconstruct_levels(params, state, syntax, level, motion)) return out;
+    advance_state(params, state, syntax, level, motion);
+  }
+  out.syntax_good = !rc.corrupt();
+  return out;
+}
+
+void expect_same_syntax(const CodingParams& params, const FrameSyntax& a, const FrameSyntax& b,
+                        const std::string& where) {
+  ASSERT_EQ(a.frame_number, b.frame_number) << where;
+  ASSERT_EQ(a.mask, b.mask) << where;
+  if (a.mask[0]) {
+    ASSERT_EQ(a.viseme, b.viseme) << where;
+  }
+  if (a.mask[1]) {
+    ASSERT_EQ(a.expression, b.expression) << where;
+  }
+  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+    ASSERT_EQ(a.region[k].active, b.region[k].active) << where << " region " << k;
+    if (!a.region[k].active) continue;
+    ASSERT_EQ(a.region[k].pattern, b.region[k].pattern) << where << " region " << k;
+    ASSERT_EQ(a.region[k].rep, b.region[k].rep) << where << " region " << k;
+    ASSERT_EQ(a.region[k].mode, b.region[k].mode) << where << " region " << k;
+    if (a.region[k].mode == wire::kResidualNone) continue;
+    for (const std::uint8_t i : params.regions[k].index) {
+      if (a.mask[i]) {
+        ASSERT_EQ(a.coded[i], b.coded[i]) << where << " FAP " << i + 1;
+      }
+    }
+  }
+  for (const std::uint8_t i : params.plain) {
+    if (a.mask[i]) {
+      ASSERT_EQ(a.coded[i], b.coded[i]) << where << " FAP " << i + 1;
+    }
+  }
+}
+
+struct Counts {
+  long kept = 0;  // packets the lanes decoded
+  long given_back = 0;
+  long frames = 0;  // frames of the kept packets, compared
+};
+
+// Runs every packet of the stream through the lanes (batches of up to 16 packets of one
+// frame count, payloads damaged by damage_seed when nonzero) and through decode_frame().
+Counts compare_with_lanes(const std::vector<std::uint8_t>& stream, const Codebook& codebook,
+                          std::uint32_t damage_seed = 0) {
+  Counts counts;
+  const HeaderParse header = parse_stream_header(stream);
+  EXPECT_EQ(header.status, ParseStatus::kOk);
+  if (header.status != ParseStatus::kOk) return counts;
+  const StreamHeader& h = header.header;
+  const CodingParams params = make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error,
+                                                 h.patterns_only(), h.fap_mask, "t");
+  std::mt19937 rng(damage_seed);
+  std::vector<Packet> packets;
+  for (std::size_t pos = header.size; pos < stream.size();) {
+    const PacketParse parsed =
+        parse_packet(std::span<const std::uint8_t>(stream).subspan(pos), h.intra_period);
+    EXPECT_EQ(parsed.status, ParseStatus::kOk) << "byte " << pos;
+    if (parsed.status != ParseStatus::kOk) break;
+    Packet p{{parsed.packet.payload.begin(), parsed.packet.payload.end()},
+             static_cast<std::int64_t>(parsed.packet.first_frame),
+             parsed.packet.frame_count};
+    if (damage_seed != 0 && !p.payload.empty() && rng() % 2 == 0)
+      for (int flips = 1 + static_cast<int>(rng() % 3); flips > 0; --flips)
+        p.payload[rng() % p.payload.size()] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    packets.push_back(std::move(p));
+    pos += parsed.packet.size;
+  }
+  PacketLanes lanes(params);
+  EXPECT_TRUE(lanes.usable());
+  std::vector<LaneResult> results;
+  for (std::size_t first = 0; first < packets.size();) {
+    std::size_t last = first;
+    while (last < packets.size() && last - first < PacketLanes::kLanes &&
+           packets[last].frame_count == packets[first].frame_count)
+      ++last;
+    std::vector<LanePacket> batch;
+    for (std::size_t j = first; j < last; ++j)
+      batch.push_back(LanePacket{packets[j].payload, packets[j].first_frame});
+    lanes.decode(batch, packets[first].frame_count, results);
+    for (std::size_t j = first; j < last; ++j) {
+      const LaneResult& lane = results[j - first];
+      const ScalarPacket scalar = decode_one_by_one(params, packets[j]);
+      if (!lane.ok) {
+        ++counts.given_back;
+        continue;
+      }
+      ++counts.kept;
+      const std::string where = "packet " + std::to_string(j);
+      // A packet the lanes keep is one the one-packet decoder reads to its end.
+      EXPECT_TRUE(scalar.syntax_good) << where;
+      for (std::size_t f = 0; f < scalar.frames.size(); ++f) {
+        const std::string at = where + " frame " + std::to_string(f);
+        expect_same_syntax(params, lane.frames[f], scalar.frames[f], at);
+        if (::testing::Test::HasFatalFailure()) return counts;
+        EXPECT_EQ(lane.tell_q8[f], scalar.tell_q8[f]) << at;
+        ++counts.frames;
+      }
+      if (::testing::Test::HasFatalFailure()) return counts;
+    }
+    first = last;
+  }
+  return counts;
+}
+
+struct LaneCase {
+  EncodeOptions options;
+  testing::SynthOptions synth;
+};
+
+std::vector<LaneCase> lane_cases() {
+  std::vector<LaneCase> cases;
+  for (int quant : {0, 1, 4, 16}) {
+    LaneCase c;
+    c.options.quant = quant;
+    c.synth.frames = 420;
+    c.synth.all_faps = quant != 4;
+    c.synth.seed = static_cast<std::uint32_t>(30 + quant);
+    c.synth.noise = quant == 0 ? 4.0 : 2.0;
+    cases.push_back(c);
+  }
+  LaneCase patterns_only;
+  patterns_only.options.patterns_only = true;
+  patterns_only.synth.frames = 420;
+  patterns_only.synth.all_faps = true;
+  cases.push_back(patterns_only);
+  LaneCase max_error;
+  max_error.options.max_error = 3.0;
+  max_error.synth.frames = 420;
+  max_error.synth.decimals = true;
+  cases.push_back(max_error);
+  LaneCase short_packets;
+  short_packets.options.quant = 2;
+  short_packets.options.intra_period = 7;
+  short_packets.synth.frames = 300;
+  cases.push_back(short_packets);
+  return cases;
+}
+
+#define FAPX_REQUIRE_LANES()                       \
+  if (!PacketLanes::supported())                   \
+  GTEST_SKIP() << "this processor has no AVX-512 " \
+                  "(F, BW, DQ, VL): the lanes are not run"
+
+TEST(PacketLanes, SameSyntaxAndTellAsDecodeFrame) {
+  FAPX_REQUIRE_LANES();
+  for (const Codebook& codebook : {fapx::testing::hand_codebook(), default_codebook()}) {
+    for (const LaneCase& c : lane_cases()) {
+      const Track track = testing::synth_track(c.synth);
+      const Counts counts = compare_with_lanes(encode_track(track, codebook, c.options), codebook);
+      if (HasFatalFailure()) return;
+      // Every packet of these tracks (one mask, consecutive frames) stays on the lanes.
+      EXPECT_EQ(counts.given_back, 0) << codebook.description << " quant " << c.options.quant;
+      EXPECT_EQ(counts.frames, static_cast<long>(track.frames.size()));
+    }
+  }
+}
+
+TEST(PacketLanes, PacketsOffTheCommonPathAreGivenBack) {
+  FAPX_REQUIRE_LANES();
+  // Masks that change and frame numbers that jump: those packets go back to the one-packet
+  // decoder; the others are kept and must agree.
+  LaneCase c = lane_cases()[1];
+  Track track = testing::synth_track(c.synth);
+  for (std::size_t f = 0; f < track.frames.size(); ++f) {
+    if (f % 60 == 33) track.frames[f].clear(33);
+    track.frame_numbers.push_back(static_cast<long>(f + (f >= 260 ? 5 : 0)));
+  }
+  for (const Codebook& codebook : {fapx::testing::hand_codebook(), default_codebook()}) {
+    const Counts counts = compare_with_lanes(encode_track(track, codebook, c.options), codebook);
+    if (HasFatalFailure()) return;
+    EXPECT_GT(counts.given_back, 5);
+    EXPECT_GT(counts.kept, 3);
+  }
+}
+
+TEST(PacketLanes, DamagedPayloadsAreGivenBackOrDecodedAsOneByOne) {
+  FAPX_REQUIRE_LANES();
+  long given_back = 0;
+  for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+    const LaneCase c = lane_cases()[seed % lane_cases().size()];
+    const Codebook codebook = seed % 2 ? default_codebook() : fapx::testing::hand_codebook();
+    const Counts counts = compare_with_lanes(
+        encode_track(testing::synth_track(c.synth), codebook, c.options), codebook, seed);
+    if (HasFatalFailure()) return;
+    given_back += counts.given_back;
+  }
+  EXPECT_GT(given_back, 0);
+}
+
+}  // namespace
+}  // namespace fapx::codec
