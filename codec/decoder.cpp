@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "codec/frame_syntax.h"
+#include "codec/packet_lanes.h"
 #include "codec/stream_format.h"
 #include "codec/wire.h"
 #include "core/error.h"
@@ -70,6 +71,19 @@ struct StreamDecoder::Impl {
   };
   std::optional<Damage> damage;
 
+  // Whole files decode faster in batches (codec/packet_lanes.h): the packets already
+  // complete in the buffer have their syntax decoded 16 at a time, kept here until
+  // try_packet() reaches each of them. Without element stats only (the lanes keep no
+  // tally), and on processors with AVX-512.
+  std::unique_ptr<codec::PacketLanes> lanes;
+  std::vector<codec::LaneResult> lane_results;
+  std::array<std::uint64_t, codec::PacketLanes::kLanes> lane_offsets{};  // stream offsets
+  std::size_t lane_next = 0;
+  std::size_t lane_count = 0;
+  // Fewer packets than this at hand are decoded one by one: a batch costs about the same
+  // whatever number of lanes it fills.
+  static constexpr std::size_t kMinLanes = 4;
+
   // One packet's output, emitted only when the whole packet decoded.
   std::vector<FapFrame> out_frames;
   std::vector<long> out_numbers;
@@ -126,6 +140,12 @@ struct StreamDecoder::Impl {
     have_header = true;
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
     tally.region.assign(params.regions.size() + 1, 0);
+    lanes.reset();
+    lane_next = lane_count = 0;
+    if (!options.element_stats && codec::PacketLanes::supported()) {
+      lanes = std::make_unique<codec::PacketLanes>(params);
+      if (!lanes->usable()) lanes.reset();
+    }
 
     StreamDescription& d = description;
     d.version_major = h.version_major;
@@ -146,8 +166,46 @@ struct StreamDecoder::Impl {
     stats.header_bits += 8 * raw.size();
   }
 
-  // Decodes a packet whose CRC is right; false on a syntax error.
-  bool decode_packet(const codec::PacketView& packet) {
+  // Decodes the syntax of the packets that follow the one at pos in the buffer, when
+  // enough of them are complete: consecutive packets of one frame count, up to 16.
+  void fill_lanes() {
+    lane_next = lane_count = 0;
+    std::array<codec::LanePacket, codec::PacketLanes::kLanes> batch;
+    std::uint32_t frame_count = 0;
+    std::size_t p = pos;
+    std::size_t n = 0;
+    while (n < batch.size() && p + wire::kPacketSync.size() <= buf.size() &&
+           std::equal(wire::kPacketSync.begin(), wire::kPacketSync.end(),
+                      buf.begin() + static_cast<long>(p))) {
+      const auto parsed =
+          codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(p), header.intra_period);
+      if (parsed.status != codec::ParseStatus::kOk) break;
+      if (n > 0 && parsed.packet.frame_count != frame_count) break;
+      frame_count = parsed.packet.frame_count;
+      batch[n] = codec::LanePacket{parsed.packet.payload,
+                                   static_cast<std::int64_t>(parsed.packet.first_frame)};
+      lane_offsets[n] = base + p;
+      ++n;
+      p += parsed.packet.size;
+    }
+    if (n < kMinLanes) return;
+    lanes->decode(std::span<const codec::LanePacket>(batch.data(), n), frame_count, lane_results);
+    lane_count = n;
+  }
+
+  // The lanes' syntax of the packet at this stream offset, or null (decode it one by one).
+  const codec::LaneResult* lane_syntax(std::uint64_t at_offset) {
+    if (!lanes) return nullptr;
+    while (lane_next < lane_count && lane_offsets[lane_next] < at_offset) ++lane_next;
+    if (lane_next == lane_count) fill_lanes();
+    if (lane_next == lane_count || lane_offsets[lane_next] != at_offset) return nullptr;
+    const codec::LaneResult& result = lane_results[lane_next++];
+    return result.ok ? &result : nullptr;
+  }
+
+  // Decodes a packet whose CRC is right; false on a syntax error. With the syntax from the
+  // lanes (given), only the levels are rebuilt here.
+  bool decode_packet(const codec::PacketView& packet, const codec::LaneResult* given) {
     // Reused from packet to packet: no allocation per frame.
     if (out_frames.size() < packet.frame_count) {
       out_frames.resize(packet.frame_count);
@@ -167,30 +225,37 @@ struct StreamDecoder::Impl {
     std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       const bool intra = !state.have_prev;
-      if (!codec::decode_frame(rc, params, state, syntax, options.element_stats ? &local : nullptr))
+      const codec::FrameSyntax* frame_syntax = &syntax;
+      if (given) {
+        frame_syntax = &given->frames[f];
+      } else if (!codec::decode_frame(rc, params, state, syntax,
+                                      options.element_stats ? &local : nullptr)) {
         return false;
-      if (!codec::reconstruct_levels(params, state, syntax, level, motion)) return false;
-      codec::advance_state(params, state, syntax, level, motion);
+      }
+      const codec::FrameSyntax& decoded = *frame_syntax;
+      if (!codec::reconstruct_levels(params, state, decoded, level, motion)) return false;
+      codec::advance_state(params, state, decoded, level, motion);
       FapFrame& frame = out_frames[f];
-      frame.mask = syntax.mask;
+      frame.mask = decoded.mask;
       // state.prev_present is this frame's mask now, one lane per FAP.
       codec::levels_to_fapu(level, state.prev_present, params.step, frame.value);
-      frame.viseme = syntax.mask.test(0) ? syntax.viseme : Viseme{};
-      frame.expression = syntax.mask.test(1) ? syntax.expression : Expression{};
-      out_numbers[f] = syntax.frame_number;
+      frame.viseme = decoded.mask.test(0) ? decoded.viseme : Viseme{};
+      frame.expression = decoded.mask.test(1) ? decoded.expression : Expression{};
+      out_numbers[f] = decoded.frame_number;
       ++out_count;
       FrameInfo& info = out_info[f];
       info.concealed = false;
       info.intra = intra;
       info.pattern_index.resize(params.regions.size());  // allocates once per slot
       for (std::size_t k = 0; k < params.regions.size(); ++k)
-        info.pattern_index[k] = syntax.region[k].active ? syntax.region[k].pattern : -1;
-      const auto rounded = static_cast<std::int64_t>((rc.tell_q8() + 128) / 256);
+        info.pattern_index[k] = decoded.region[k].active ? decoded.region[k].pattern : -1;
+      const std::uint64_t tell = given ? given->tell_q8[f] : rc.tell_q8();
+      const auto rounded = static_cast<std::int64_t>((tell + 128) / 256);
       info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
       coded_bits += rounded - previous_bits;
       previous_bits = rounded;
     }
-    if (rc.corrupt()) return false;
+    if (!given && rc.corrupt()) return false;
     const std::int64_t overhead = static_cast<std::int64_t>(8 * packet.size) - coded_bits;
     out_info[0].bits = static_cast<std::uint32_t>(
         std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
@@ -298,7 +363,7 @@ struct StreamDecoder::Impl {
       pos += packet.size;
       return;
     }
-    if (!decode_packet(packet)) {
+    if (!decode_packet(packet, lane_syntax(at_offset))) {
       note_damage(at_offset,
                   "packet of " +
                       frame_range(packet.first_frame, packet.first_frame + packet.frame_count - 1) +

@@ -89,7 +89,7 @@ PacketLanes::PacketLanes(const CodingParams& params) : params_(&params) {
     l.rep_intra.push_back(static_cast<std::uint32_t>(w.size()));
     for (const IntModel& model : m.region[k].rep_intra) integer(model);
   }
-  models_.assign(static_cast<std::size_t>(l.count) * kLanes, 0);
+  models_.assign(l.count, ModelRow{});
   for (const RegionTable& region : params.regions) {
     RegionPlan plan;
     plan.patterns = static_cast<int>(region.patterns.size());
@@ -123,36 +123,55 @@ namespace {
 // 16 range decoders (spec 5.2), one per lane, and what the bins read and write.
 struct Lanes {
   __m512i range, code, pos, end, shifts;
+  // The next payload bytes of each lane, most significant first, and how many: a bin
+  // shifts in at most two, so they are refilled (one gather) only when fewer are left.
+  __m512i next, avail;
   __mmask16 alive;             // lanes still on the common path
   std::uint32_t* models;       // [index][lane]
   const std::uint32_t* fixed;  // initial words, [index]
   const std::uint8_t* bytes;
 };
 
+FAPX_LANES_INLINE __m512i splat(std::uint32_t v) { return _mm512_set1_epi32(static_cast<int>(v)); }
+
 FAPX_LANES_INLINE __m512i lane_ids() {
   return _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
 }
 
-// Next payload byte of the lanes in m (0 past a lane's end), into code; pos moves on.
-FAPX_LANES_INLINE void read_byte(Lanes& c, __mmask16 m) {
-  const __mmask16 inside = m & _mm512_cmplt_epu32_mask(c.pos, c.end);
-  const __m512i word =
-      _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), inside, c.pos, c.bytes, 1);
-  const __m512i byte = _mm512_and_si512(word, _mm512_set1_epi32(0xFF));
-  c.code = _mm512_mask_or_epi32(c.code, m, _mm512_slli_epi32(c.code, 8), byte);
-  c.pos = _mm512_mask_add_epi32(c.pos, inside, c.pos, _mm512_set1_epi32(1));
+// Tops up the byte buffer of every lane with fewer than two bytes left: 4 bytes read at
+// min(pos, end), big-endian. Each payload is followed by 4 zero bytes in the lanes' copy,
+// so bytes past a lane's end read as 0 (spec 5.2).
+FAPX_LANES_INLINE void refill(Lanes& c) {
+  const __mmask16 low = c.alive & _mm512_cmplt_epu32_mask(c.avail, _mm512_set1_epi32(2));
+  if (!low) return;
+  const __m512i at = _mm512_min_epu32(c.pos, c.end);
+  __m512i word = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), low, at, c.bytes, 1);
+  const __m512i to_big_endian = _mm512_set4_epi32(0x0c0d0e0f, 0x08090a0b, 0x04050607, 0x00010203);
+  word = _mm512_shuffle_epi8(word, to_big_endian);
+  // The bytes left stay on top; the new ones go below them.
+  const __m512i kept_bits = _mm512_slli_epi32(c.avail, 3);
+  c.next = _mm512_mask_or_epi32(c.next, low, c.next, _mm512_srlv_epi32(word, kept_bits));
+  c.pos = _mm512_mask_add_epi32(c.pos, low, c.pos, _mm512_sub_epi32(_mm512_set1_epi32(4), c.avail));
+  c.avail = _mm512_mask_mov_epi32(c.avail, low, _mm512_set1_epi32(4));
 }
 
-// normalise: at most two byte shifts after a bin (range_coder.h says why).
+// One byte shift of the lanes in m: range <<= 8, code = (code << 8) | next byte.
+FAPX_LANES_INLINE void shift_in(Lanes& c, __mmask16 m) {
+  c.range = _mm512_mask_slli_epi32(c.range, m, c.range, 8);
+  c.code =
+      _mm512_mask_or_epi32(c.code, m, _mm512_slli_epi32(c.code, 8), _mm512_srli_epi32(c.next, 24));
+  c.next = _mm512_mask_slli_epi32(c.next, m, c.next, 8);
+  c.avail = _mm512_mask_sub_epi32(c.avail, m, c.avail, _mm512_set1_epi32(1));
+  c.shifts = _mm512_mask_add_epi32(c.shifts, m, c.shifts, _mm512_set1_epi32(1));
+}
+
+// normalise: at most two byte shifts after a bin (range_coder.h says why), without a
+// branch: the bytes are in the buffer.
 FAPX_LANES_INLINE void normalize(Lanes& c, __mmask16 act) {
   const __m512i top = _mm512_set1_epi32(static_cast<int>(wire::kTopValue));
-  for (int round = 0; round < 2; ++round) {
-    const __mmask16 need = act & _mm512_cmplt_epu32_mask(c.range, top);
-    if (!need) return;
-    c.range = _mm512_mask_slli_epi32(c.range, need, c.range, 8);
-    c.shifts = _mm512_mask_add_epi32(c.shifts, need, c.shifts, _mm512_set1_epi32(1));
-    read_byte(c, need);
-  }
+  shift_in(c, act & _mm512_cmplt_epu32_mask(c.range, top));
+  shift_in(c, act & _mm512_cmplt_epu32_mask(c.range, top));
+  refill(c);
 }
 
 // bit(m) of spec 5.1-5.2 in the lanes of act, with each lane's model word w; returns the
@@ -180,14 +199,37 @@ FAPX_LANES_INLINE __mmask16 bin_word(Lanes& c, __mmask16 act, __m512i& w) {
   return one;
 }
 
-// A bin of a model each lane keeps (index[lane] into the lane models).
+// A bin of a model each lane keeps (index[lane] into the lane models). Lanes mostly share
+// a model or use one of two (a residual's context c, a pattern-tree node): the rows of the
+// smallest and the largest index are read and written whole, as vectors; the lanes of any
+// other index gather and scatter. The two rows are found from the indices alone, not from
+// which lanes decode this bin (that would put the search on the chain from one bin to the
+// next).
 FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
   act &= c.alive;
   if (!act) return 0;
-  const __m512i at = _mm512_add_epi32(_mm512_slli_epi32(index, 4), lane_ids());
-  __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), act, at, c.models, 4);
+  const std::uint32_t low = _mm512_reduce_min_epu32(index);
+  const std::uint32_t high = _mm512_reduce_max_epu32(index);
+  const __mmask16 in_low = act & _mm512_cmpeq_epi32_mask(index, splat(low));
+  const __mmask16 in_high =
+      act & _mm512_cmpeq_epi32_mask(index, splat(high)) & static_cast<__mmask16>(~in_low);
+  const __mmask16 left = act & static_cast<__mmask16>(~(in_low | in_high));
+  auto* low_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(low) * 16);
+  auto* high_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(high) * 16);
+  const __m512i low_words = _mm512_load_si512(low_row);
+  const __m512i high_words = _mm512_load_si512(high_row);
+  __m512i w = _mm512_mask_mov_epi32(low_words, in_high, high_words);
+  __m512i at = _mm512_setzero_si512();
+  if (left) {
+    at = _mm512_add_epi32(_mm512_slli_epi32(index, 4), lane_ids());
+    w = _mm512_mask_i32gather_epi32(w, left, at, c.models, 4);
+  }
   const __mmask16 one = bin_word(c, act, w);
-  _mm512_mask_i32scatter_epi32(c.models, act, at, w, 4);
+  // The high row first: when it is the low row (one index), the second store, which holds
+  // the update, is the one that stays.
+  _mm512_store_si512(high_row, _mm512_mask_mov_epi32(high_words, in_high, w));
+  _mm512_store_si512(low_row, _mm512_mask_mov_epi32(low_words, in_low, w));
+  if (left) _mm512_mask_i32scatter_epi32(c.models, left, at, w, 4);
   return one;
 }
 
@@ -267,8 +309,6 @@ FAPX_LANES_INLINE __m512i decayed(__m512i sum, __m512i error) {
   const __m512i capped = _mm512_min_epu32(_mm512_abs_epi32(error), _mm512_set1_epi32(1 << 20));
   return _mm512_add_epi32(_mm512_sub_epi32(sum, _mm512_srli_epi32(sum, 2)), capped);
 }
-
-FAPX_LANES_INLINE __m512i splat(std::uint32_t v) { return _mm512_set1_epi32(static_cast<int>(v)); }
 
 // The fields of FAP 1 or 2 (spec 7.2): in an inter frame, only the lanes whose `same` bin
 // is 0 decode new ones.
@@ -521,14 +561,21 @@ FAPX_LANES_TARGET void start_lanes(Lanes& c, const std::uint32_t* begin, const s
   c.code = _mm512_setzero_si512();
   c.shifts = _mm512_setzero_si512();
   c.alive = static_cast<__mmask16>((1u << lanes) - 1);
-  for (int i = 0; i < 4; ++i) read_byte(c, c.alive);
+  c.next = _mm512_setzero_si512();
+  c.avail = _mm512_setzero_si512();
+  // code = the first 4 payload bytes, then the buffer filled for the first bin.
+  refill(c);
+  c.code = c.next;
+  c.next = _mm512_setzero_si512();
+  c.avail = _mm512_setzero_si512();
+  refill(c);
 }
 
 FAPX_LANES_TARGET void spread_models(std::uint32_t* models, const std::uint32_t* initial,
                                      std::uint32_t count) {
   for (std::uint32_t j = 0; j < count; ++j)
-    _mm512_storeu_si512(reinterpret_cast<void*>(models + 16 * static_cast<std::size_t>(j)),
-                        _mm512_set1_epi32(static_cast<int>(initial[j])));
+    _mm512_store_si512(reinterpret_cast<void*>(models + 16 * static_cast<std::size_t>(j)),
+                       _mm512_set1_epi32(static_cast<int>(initial[j])));
 }
 
 }  // namespace
@@ -542,7 +589,7 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
   const CodingParams& params = *params_;
   const std::size_t lanes = packets.size();
   if (out.size() < lanes) out.resize(lanes);
-  // The payloads one after another, then 3 bytes for the 4-byte gathers of the last byte.
+  // The payloads one after another, each followed by 4 zero bytes (refill() says why).
   bytes_.clear();
   std::uint32_t begin[kLanes] = {}, end[kLanes] = {};
   std::int64_t first_frame[kLanes] = {};
@@ -550,18 +597,18 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
     begin[lane] = static_cast<std::uint32_t>(bytes_.size());
     bytes_.insert(bytes_.end(), packets[lane].payload.begin(), packets[lane].payload.end());
     end[lane] = static_cast<std::uint32_t>(bytes_.size());
+    bytes_.insert(bytes_.end(), 4, 0);  // read as the zeros past the end
     first_frame[lane] = packets[lane].first_frame;
   }
-  bytes_.resize(bytes_.size() + 4, 0);
   for (std::size_t lane = 0; lane < lanes; ++lane) {
     LaneResult& r = out[lane];
     if (r.frames.size() < frame_count) r.frames.resize(frame_count);
     for (FrameSyntax& fs : r.frames) fs.region.resize(params.regions.size());
     r.tell_q8.resize(frame_count);
   }
-  spread_models(models_.data(), initial_.data(), layout_.count);
+  spread_models(models_.data()->lane, initial_.data(), layout_.count);
   Lanes c{};
-  c.models = models_.data();
+  c.models = models_.data()->lane;
   c.fixed = initial_.data();
   c.bytes = bytes_.data();
   start_lanes(c, begin, end, lanes);

@@ -74,8 +74,11 @@ class PacketLanes {
   bool usable_ = false;
   Layout layout_;
   std::vector<std::uint32_t> initial_;  // the initial model words: p0 | count << 16
-  std::vector<std::uint32_t> models_;   // [index][lane], 64-byte aligned rows
-  std::vector<std::uint8_t> bytes_;     // the lanes' payloads, one after another, padded
+  struct alignas(64) ModelRow {
+    std::uint32_t lane[kLanes];
+  };
+  std::vector<ModelRow> models_;     // [index][lane]: one cache line per model
+  std::vector<std::uint8_t> bytes_;  // the lanes' payloads, one after another, padded
   std::vector<RegionPlan> plan_;
   std::vector<std::uint8_t> plain_;        // fap_index() of the plain FAPs in the header mask
   std::vector<std::uint32_t> plain_slot_;  // their position in params.plain

@@ -12,6 +12,9 @@
 // stream encoded once (not timed) and decoded REPEATS times (default 10) without and with
 // the per-element bit accounting; for profiling the decoder alone (`perf record
 // build/bench/codec/codec_speed --decode-only`).
+// codec_speed --syntax [FRAMES] [REPEATS]: the frame syntax alone, per frame: the packet
+// lanes (codec/packet_lanes.h, 16 packets at a time) against decode_frame() one packet
+// after another (with the advance_state() its contexts need, which is timed too).
 #include <time.h>
 #include <zlib.h>
 
@@ -28,7 +31,10 @@
 
 #include "codec/decoder.h"
 #include "codec/encoder.h"
+#include "codec/frame_syntax.h"
 #include "codec/int_coder.h"
+#include "codec/packet_lanes.h"
+#include "codec/stream_format.h"
 #include "core/fap_file.h"
 #include "core/fap_table.h"
 #include "patterns/codebook.h"
@@ -278,6 +284,79 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
       n / counted.fastest, n * repeats / counted.total, complete ? "" : "  FRAME COUNT MISMATCH");
 }
 
+// The syntax of every packet of the stream, by the lanes and one by one, fastest of
+// `repeats` runs each, in ns per frame.
+void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
+                 int repeats) {
+  using namespace fapx::codec;
+  double encode_s = 0;
+  const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
+  const HeaderParse header = parse_stream_header(stream);
+  const StreamHeader& h = header.header;
+  const CodingParams params =
+      make_coding_params(fapx::default_codebook(), h.quant_mode, h.fap_quant, h.max_error,
+                         h.patterns_only(), h.fap_mask, "speed");
+  std::vector<PacketView> packets;
+  for (std::size_t pos = header.size; pos < stream.size();) {
+    const PacketParse parsed =
+        parse_packet(std::span<const std::uint8_t>(stream).subspan(pos), h.intra_period);
+    if (parsed.status != ParseStatus::kOk) break;
+    packets.push_back(parsed.packet);
+    pos += parsed.packet.size;
+  }
+  double lanes_s = 0;
+  long kept = 0;
+  if (PacketLanes::supported()) {
+    PacketLanes lanes(params);
+    std::vector<LaneResult> results;
+    for (int r = 0; r < repeats; ++r) {
+      kept = 0;
+      const double start = cpu_seconds();
+      for (std::size_t first = 0; first < packets.size();) {
+        std::vector<LanePacket> batch;
+        std::size_t last = first;
+        while (last < packets.size() && last - first < PacketLanes::kLanes &&
+               packets[last].frame_count == packets[first].frame_count) {
+          batch.push_back(LanePacket{packets[last].payload,
+                                     static_cast<std::int64_t>(packets[last].first_frame)});
+          ++last;
+        }
+        lanes.decode(batch, packets[first].frame_count, results);
+        for (std::size_t j = 0; j < batch.size(); ++j) kept += results[j].ok;
+        first = last;
+      }
+      const double s = cpu_seconds() - start;
+      if (r == 0 || s < lanes_s) lanes_s = s;
+    }
+  }
+  double scalar_s = 0;
+  CodingState state;
+  FrameSyntax syntax;
+  syntax.region.assign(params.regions.size(), RegionSyntax{});
+  std::array<std::int64_t, fapx::kFapCount> level{};
+  std::array<std::int64_t, fapx::kFapCount> motion{};
+  for (int r = 0; r < repeats; ++r) {
+    const double start = cpu_seconds();
+    for (const PacketView& packet : packets) {
+      state.reset(params);
+      state.packet_first_frame = static_cast<std::int64_t>(packet.first_frame);
+      RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
+      for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
+        decode_frame(rc, params, state, syntax, nullptr);
+        advance_state(params, state, syntax, level, motion);
+      }
+    }
+    const double s = cpu_seconds() - start;
+    if (r == 0 || s < scalar_s) scalar_s = s;
+  }
+  const double n = static_cast<double>(track.size());
+  std::printf(
+      "%-9s %-14s %8zu frames: syntax in lanes %7.0f ns/frame (%ld of %zu packets "
+      "kept), one by one (with advance_state) %7.0f ns/frame\n",
+      name, patterns_only ? "patterns-only" : "Q=1", track.size(), 1e9 * lanes_s / n, kept,
+      packets.size(), 1e9 * scalar_s / n);
+}
+
 // Real facial motion for comparison: the Xface tracks of ../shared/data (48 of the 68
 // FAPs), one after another until frames are reached. Empty when the data is absent.
 std::vector<fapx::FapFrame> make_real_track(long frames) {
@@ -312,6 +391,8 @@ void for_each_68_fap_row(long frames, Row row) {
 constexpr const char* kUsage =
     "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
     "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
+    "       codec_speed --syntax [FRAMES [REPEATS]]        the frame syntax alone (default 50000 "
+    "10)\n"
     "       codec_speed --coder                 the integer coder alone\n";
 
 // A positive count from the command line, or the usage and exit 2.
@@ -344,6 +425,16 @@ int main(int argc, char** argv) {
     std::printf("codec_speed --decode-only: thread CPU time, all 68 FAPs, default codebook\n");
     for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
       decode_only(name, track, patterns_only, repeats);
+    });
+    return 0;
+  }
+  if (argc > 1 && std::string_view(argv[1]) == "--syntax") {
+    const long frames = count_argument(argc, argv, 2, 50000);
+    const int repeats = static_cast<int>(count_argument(argc, argv, 3, 10));
+    std::printf("codec_speed --syntax: thread CPU time, all 68 FAPs, default codebook%s\n",
+                fapx::codec::PacketLanes::supported() ? "" : " (no AVX-512: no lanes)");
+    for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
+      syntax_only(name, track, patterns_only, repeats);
     });
     return 0;
   }
