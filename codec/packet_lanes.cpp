@@ -165,12 +165,14 @@ FAPX_LANES_INLINE void shift_in(Lanes& c, __mmask16 m) {
   c.shifts = _mm512_mask_add_epi32(c.shifts, m, c.shifts, _mm512_set1_epi32(1));
 }
 
-// normalise: at most two byte shifts after a bin (range_coder.h says why), without a
-// branch: the bytes are in the buffer.
+// normalise: at most two byte shifts after a bin (range_coder.h says why); the bytes are
+// in the buffer.
 FAPX_LANES_INLINE void normalize(Lanes& c, __mmask16 act) {
   const __m512i top = _mm512_set1_epi32(static_cast<int>(wire::kTopValue));
   shift_in(c, act & _mm512_cmplt_epu32_mask(c.range, top));
-  shift_in(c, act & _mm512_cmplt_epu32_mask(c.range, top));
+  // A second shift only after a very skewed split: a branch that is nearly never taken.
+  const __mmask16 again = act & _mm512_cmplt_epu32_mask(c.range, top);
+  if (again) shift_in(c, again);
   refill(c);
 }
 
@@ -203,25 +205,41 @@ FAPX_LANES_INLINE __mmask16 bin_word(Lanes& c, __mmask16 act, __m512i& w) {
 // a model or use one of two (a residual's context c, a pattern-tree node): the rows of the
 // smallest and the largest index are read and written whole, as vectors; the lanes of any
 // other index gather and scatter. The two rows are found from the indices alone, not from
-// which lanes decode this bin (that would put the search on the chain from one bin to the
-// next).
-FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
+// which lanes decode the bin (that would put the search on the chain from bin to bin), and
+// once per integer: its bins are at fixed offsets from its first word.
+struct Rows {
+  __m512i index;
+  std::uint32_t low, high;
+  __mmask16 in_low, in_high, other;
+};
+
+FAPX_LANES_INLINE Rows rows_of(__m512i index) {
+  Rows r;
+  r.index = index;
+  r.low = _mm512_reduce_min_epu32(index);
+  r.high = _mm512_reduce_max_epu32(index);
+  r.in_low = _mm512_cmpeq_epi32_mask(index, splat(r.low));
+  r.in_high = _mm512_cmpeq_epi32_mask(index, splat(r.high)) & static_cast<__mmask16>(~r.in_low);
+  r.other = static_cast<__mmask16>(~(r.in_low | r.in_high));
+  return r;
+}
+
+FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::uint32_t offset) {
   act &= c.alive;
   if (!act) return 0;
-  const std::uint32_t low = _mm512_reduce_min_epu32(index);
-  const std::uint32_t high = _mm512_reduce_max_epu32(index);
-  const __mmask16 in_low = act & _mm512_cmpeq_epi32_mask(index, splat(low));
-  const __mmask16 in_high =
-      act & _mm512_cmpeq_epi32_mask(index, splat(high)) & static_cast<__mmask16>(~in_low);
-  const __mmask16 left = act & static_cast<__mmask16>(~(in_low | in_high));
-  auto* low_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(low) * 16);
-  auto* high_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(high) * 16);
+  const __mmask16 in_low = act & r.in_low;
+  const __mmask16 in_high = act & r.in_high;
+  const __mmask16 left = act & r.other;
+  auto* low_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.low + offset) * 16);
+  auto* high_row =
+      reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.high + offset) * 16);
   const __m512i low_words = _mm512_load_si512(low_row);
   const __m512i high_words = _mm512_load_si512(high_row);
   __m512i w = _mm512_mask_mov_epi32(low_words, in_high, high_words);
   __m512i at = _mm512_setzero_si512();
   if (left) {
-    at = _mm512_add_epi32(_mm512_slli_epi32(index, 4), lane_ids());
+    at = _mm512_add_epi32(_mm512_slli_epi32(_mm512_add_epi32(r.index, splat(offset)), 4),
+                          lane_ids());
     w = _mm512_mask_i32gather_epi32(w, left, at, c.models, 4);
   }
   const __mmask16 one = bin_word(c, act, w);
@@ -231,6 +249,11 @@ FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
   _mm512_store_si512(low_row, _mm512_mask_mov_epi32(low_words, in_low, w));
   if (left) _mm512_mask_i32scatter_epi32(c.models, left, at, w, 4);
   return one;
+}
+
+FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
+  if (!(act & c.alive)) return 0;
+  return bin_at(c, act, rows_of(index), 0);
 }
 
 // A bin of a model used once per packet: its initial word, not written back.
@@ -253,7 +276,28 @@ FAPX_LANES_INLINE __mmask16 bypass(Lanes& c, __mmask16 act) {
 // word. Once: the models are read from the initial words (each of its bins is used at
 // most once in an integer of class < 15).
 template <bool Once>
-FAPX_LANES_INLINE __mmask16 int_bin(Lanes& c, __mmask16 act, __m512i index) {
+struct IntBins;
+
+template <>
+struct IntBins<true> {
+  __m512i base;
+  FAPX_LANES_INLINE IntBins(__m512i b) : base(b) {}
+  FAPX_LANES_INLINE __mmask16 at(Lanes& c, __mmask16 act, std::uint32_t offset) const {
+    return bin_once(c, act, _mm512_add_epi32(base, splat(offset)));
+  }
+};
+
+template <>
+struct IntBins<false> {
+  Rows rows;
+  FAPX_LANES_INLINE IntBins(__m512i b) : rows(rows_of(b)) {}
+  FAPX_LANES_INLINE __mmask16 at(Lanes& c, __mmask16 act, std::uint32_t offset) const {
+    return bin_at(c, act, rows, offset);
+  }
+};
+
+template <bool Once>
+FAPX_LANES_INLINE __mmask16 top_bin(Lanes& c, __mmask16 act, __m512i index) {
   if constexpr (Once) {
     return bin_once(c, act, index);
   } else {
@@ -265,15 +309,15 @@ template <bool Once>
 FAPX_LANES_INLINE __m512i decode_int(Lanes& c, __mmask16 act, __m512i base) {
   const __m512i zero = _mm512_setzero_si512();
   const __m512i one = _mm512_set1_epi32(1);
-  __mmask16 nonzero = int_bin<Once>(c, act, base);
+  if (!(act & c.alive)) return zero;
+  const IntBins<Once> bins(base);
+  __mmask16 nonzero = bins.at(c, act, 0);
   if (!nonzero) return zero;
-  const __mmask16 negative =
-      int_bin<Once>(c, nonzero, _mm512_add_epi32(base, _mm512_set1_epi32(kNegative)));
+  const __mmask16 negative = bins.at(c, nonzero, kNegative);
   __m512i k = zero;
   __mmask16 going = nonzero;
   for (int j = 0; j < kLaneClasses && going; ++j) {
-    going = int_bin<Once>(c, going,
-                          _mm512_add_epi32(base, _mm512_set1_epi32(static_cast<int>(kMore) + j)));
+    going = bins.at(c, going, kMore + static_cast<std::uint32_t>(j));
     k = _mm512_mask_add_epi32(k, going, k, one);
   }
   // Lanes still going have a class of 15 or more: beyond the lanes.
@@ -284,7 +328,7 @@ FAPX_LANES_INLINE __m512i decode_int(Lanes& c, __mmask16 act, __m512i base) {
   if (with_top) {
     const __m512i top_index =
         _mm512_add_epi32(base, _mm512_add_epi32(k, _mm512_set1_epi32(kMantissaTop)));
-    const __mmask16 top = int_bin<Once>(c, with_top, top_index);
+    const __mmask16 top = top_bin<Once>(c, with_top, top_index);
     magnitude = _mm512_mask_mov_epi32(magnitude, with_top, _mm512_set1_epi32(2));
     magnitude = _mm512_mask_or_epi32(magnitude, top, magnitude, one);
     for (int j = 1;; ++j) {
@@ -341,7 +385,11 @@ struct LaneJob {
 // The frame syntax of spec 7 with the state of spec 8 that the syntax needs (previous
 // pattern, rep_level and mode per region, the rep_level velocity, the contexts c), in
 // lanes; the levels are left to reconstruct_levels().
-FAPX_LANES_TARGET void run_lanes(Lanes& c, const LaneJob& job) {
+// The coder state is a local copy (the caller's is written back at the end): through the
+// reference, every store to a model row could alias it, and it would be stored and loaded
+// again around each bin.
+FAPX_LANES_TARGET void run_lanes(Lanes& caller, const LaneJob& job) {
+  Lanes c = caller;
   const CodingParams& params = *job.params;
   const PacketLanes::Layout& l = *job.layout;
   const std::vector<PacketLanes::RegionPlan>& regions = *job.regions;
@@ -545,6 +593,7 @@ FAPX_LANES_TARGET void run_lanes(Lanes& c, const LaneJob& job) {
   }
   // A payload that ends with code >= range is damaged (spec 5.2).
   c.alive &= _mm512_cmplt_epu32_mask(c.code, c.range);
+  caller = c;
 }
 
 FAPX_LANES_TARGET void start_lanes(Lanes& c, const std::uint32_t* begin, const std::uint32_t* end,
