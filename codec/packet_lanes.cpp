@@ -123,9 +123,11 @@ namespace {
 // 16 range decoders (spec 5.2), one per lane, and what the bins read and write.
 struct Lanes {
   __m512i range, code, pos, end, shifts;
-  // The next payload bytes of each lane, most significant first, and how many: a bin
-  // shifts in at most two, so they are refilled (one gather) only when fewer are left.
-  __m512i next, avail;
+  // The next payload bytes of each lane, most significant first (next, then next2), and
+  // how many (0..8). They are topped up at the start of each integer and other syntax
+  // element, not in every bin (refill()); a lane that would shift in more than it holds
+  // is given back (an element of more than 4 bytes: almost never).
+  __m512i next, next2, avail;
   __mmask16 alive;             // lanes still on the common path
   std::uint32_t* models;       // [index][lane]
   const std::uint32_t* fixed;  // initial words, [index]
@@ -138,29 +140,44 @@ FAPX_LANES_INLINE __m512i lane_ids() {
   return _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
 }
 
-// Tops up the byte buffer of every lane with fewer than two bytes left: 4 bytes read at
-// min(pos, end), big-endian. Each payload is followed by 4 zero bytes in the lanes' copy,
-// so bytes past a lane's end read as 0 (spec 5.2).
+// Tops up the byte buffer of every lane with fewer than 5 bytes left to 8: 8 bytes read at
+// min(pos, end) and min(pos + 4, end), big-endian, placed below the bytes kept. Each
+// payload is followed by 8 zero bytes in the lanes' copy, so bytes past a lane's end read
+// as 0 (spec 5.2).
 FAPX_LANES_INLINE void refill(Lanes& c) {
-  const __mmask16 low = c.alive & _mm512_cmplt_epu32_mask(c.avail, _mm512_set1_epi32(2));
+  const __mmask16 low = c.alive & _mm512_cmplt_epu32_mask(c.avail, _mm512_set1_epi32(5));
   if (!low) return;
-  const __m512i at = _mm512_min_epu32(c.pos, c.end);
-  __m512i word = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), low, at, c.bytes, 1);
   const __m512i to_big_endian = _mm512_set4_epi32(0x0c0d0e0f, 0x08090a0b, 0x04050607, 0x00010203);
-  word = _mm512_shuffle_epi8(word, to_big_endian);
-  // The bytes left stay on top; the new ones go below them.
-  const __m512i kept_bits = _mm512_slli_epi32(c.avail, 3);
-  c.next = _mm512_mask_or_epi32(c.next, low, c.next, _mm512_srlv_epi32(word, kept_bits));
-  c.pos = _mm512_mask_add_epi32(c.pos, low, c.pos, _mm512_sub_epi32(_mm512_set1_epi32(4), c.avail));
-  c.avail = _mm512_mask_mov_epi32(c.avail, low, _mm512_set1_epi32(4));
+  const __m512i at = _mm512_min_epu32(c.pos, c.end);
+  const __m512i at2 = _mm512_min_epu32(_mm512_add_epi32(c.pos, _mm512_set1_epi32(4)), c.end);
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i w0 = _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at, c.bytes, 1),
+                                         to_big_endian);
+  const __m512i w1 = _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at2, c.bytes, 1),
+                                         to_big_endian);
+  // The 64-bit buffer next:next2 shifted right by s = 8 x avail bits; shift counts of 32
+  // or more (and "negative" ones, huge as unsigned) give 0 in vpsllvd / vpsrlvd.
+  const __m512i s_bits = _mm512_slli_epi32(c.avail, 3);
+  const __m512i thirty_two = _mm512_set1_epi32(32);
+  const __m512i into_next = _mm512_srlv_epi32(w0, s_bits);
+  const __m512i into_next2 =
+      _mm512_or_si512(_mm512_or_si512(_mm512_sllv_epi32(w0, _mm512_sub_epi32(thirty_two, s_bits)),
+                                      _mm512_srlv_epi32(w0, _mm512_sub_epi32(s_bits, thirty_two))),
+                      _mm512_srlv_epi32(w1, s_bits));
+  c.next = _mm512_mask_or_epi32(c.next, low, c.next, into_next);
+  c.next2 = _mm512_mask_or_epi32(c.next2, low, c.next2, into_next2);
+  c.pos = _mm512_mask_add_epi32(c.pos, low, c.pos, _mm512_sub_epi32(_mm512_set1_epi32(8), c.avail));
+  c.avail = _mm512_mask_mov_epi32(c.avail, low, _mm512_set1_epi32(8));
 }
 
 // One byte shift of the lanes in m: range <<= 8, code = (code << 8) | next byte.
 FAPX_LANES_INLINE void shift_in(Lanes& c, __mmask16 m) {
+  c.alive &= static_cast<__mmask16>(~(m & _mm512_cmpeq_epi32_mask(c.avail, _mm512_setzero_si512())));
   c.range = _mm512_mask_slli_epi32(c.range, m, c.range, 8);
   c.code =
       _mm512_mask_or_epi32(c.code, m, _mm512_slli_epi32(c.code, 8), _mm512_srli_epi32(c.next, 24));
-  c.next = _mm512_mask_slli_epi32(c.next, m, c.next, 8);
+  c.next = _mm512_mask_or_epi32(c.next, m, _mm512_slli_epi32(c.next, 8), _mm512_srli_epi32(c.next2, 24));
+  c.next2 = _mm512_mask_slli_epi32(c.next2, m, c.next2, 8);
   c.avail = _mm512_mask_sub_epi32(c.avail, m, c.avail, _mm512_set1_epi32(1));
   c.shifts = _mm512_mask_add_epi32(c.shifts, m, c.shifts, _mm512_set1_epi32(1));
 }
@@ -173,7 +190,6 @@ FAPX_LANES_INLINE void normalize(Lanes& c, __mmask16 act) {
   // A second shift only after a very skewed split: a branch that is nearly never taken.
   const __mmask16 again = act & _mm512_cmplt_epu32_mask(c.range, top);
   if (again) shift_in(c, again);
-  refill(c);
 }
 
 // bit(m) of spec 5.1-5.2 in the lanes of act, with each lane's model word w; returns the
@@ -251,8 +267,10 @@ FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::
   return one;
 }
 
+// A bin of its own (not in an integer): the byte buffer is topped up first.
 FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
   if (!(act & c.alive)) return 0;
+  refill(c);
   return bin_at(c, act, rows_of(index), 0);
 }
 
@@ -310,6 +328,7 @@ FAPX_LANES_INLINE __m512i decode_int(Lanes& c, __mmask16 act, __m512i base) {
   const __m512i zero = _mm512_setzero_si512();
   const __m512i one = _mm512_set1_epi32(1);
   if (!(act & c.alive)) return zero;
+  refill(c);
   const IntBins<Once> bins(base);
   __mmask16 nonzero = bins.at(c, act, 0);
   if (!nonzero) return zero;
@@ -612,12 +631,13 @@ FAPX_LANES_TARGET void start_lanes(Lanes& c, const std::uint32_t* begin, const s
   c.alive = static_cast<__mmask16>((1u << lanes) - 1);
   c.next = _mm512_setzero_si512();
   c.avail = _mm512_setzero_si512();
-  // code = the first 4 payload bytes, then the buffer filled for the first bin.
+  c.next2 = _mm512_setzero_si512();
+  // code = the first 4 payload bytes; the buffer keeps the next 4.
   refill(c);
   c.code = c.next;
-  c.next = _mm512_setzero_si512();
-  c.avail = _mm512_setzero_si512();
-  refill(c);
+  c.next = c.next2;
+  c.next2 = _mm512_setzero_si512();
+  c.avail = _mm512_set1_epi32(4);
 }
 
 FAPX_LANES_TARGET void spread_models(std::uint32_t* models, const std::uint32_t* initial,
@@ -638,7 +658,7 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
   const CodingParams& params = *params_;
   const std::size_t lanes = packets.size();
   if (out.size() < lanes) out.resize(lanes);
-  // The payloads one after another, each followed by 4 zero bytes (refill() says why).
+  // The payloads one after another, each followed by 8 zero bytes (refill() says why).
   bytes_.clear();
   std::uint32_t begin[kLanes] = {}, end[kLanes] = {};
   std::int64_t first_frame[kLanes] = {};
@@ -646,7 +666,7 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
     begin[lane] = static_cast<std::uint32_t>(bytes_.size());
     bytes_.insert(bytes_.end(), packets[lane].payload.begin(), packets[lane].payload.end());
     end[lane] = static_cast<std::uint32_t>(bytes_.size());
-    bytes_.insert(bytes_.end(), 4, 0);  // read as the zeros past the end
+    bytes_.insert(bytes_.end(), 8, 0);  // read as the zeros past the end
     first_frame[lane] = packets[lane].first_frame;
   }
   for (std::size_t lane = 0; lane < lanes; ++lane) {
