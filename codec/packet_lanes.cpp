@@ -225,33 +225,39 @@ FAPX_LANES_INLINE __mmask16 bin_word(Lanes& c, __mmask16 act, __m512i& w) {
 // once per integer: its bins are at fixed offsets from its first word.
 struct Rows {
   __m512i index;
-  std::uint32_t low, high;
-  __mmask16 in_low, in_high, other;
+  std::uint32_t row[4];  // smallest, largest, then the same among the other lanes
+  __mmask16 in[4];       // the lanes of each (none for a repeated row)
+  __mmask16 other;       // lanes of a fifth index or more: gather and scatter
 };
 
 FAPX_LANES_INLINE Rows rows_of(__m512i index) {
   Rows r;
   r.index = index;
-  r.low = _mm512_reduce_min_epu32(index);
-  r.high = _mm512_reduce_max_epu32(index);
-  r.in_low = _mm512_cmpeq_epi32_mask(index, splat(r.low));
-  r.in_high = _mm512_cmpeq_epi32_mask(index, splat(r.high)) & static_cast<__mmask16>(~r.in_low);
-  r.other = static_cast<__mmask16>(~(r.in_low | r.in_high));
+  r.row[0] = _mm512_reduce_min_epu32(index);
+  r.row[1] = _mm512_reduce_max_epu32(index);
+  r.in[0] = _mm512_cmpeq_epi32_mask(index, splat(r.row[0]));
+  r.in[1] = _mm512_cmpeq_epi32_mask(index, splat(r.row[1])) & static_cast<__mmask16>(~r.in[0]);
+  const __mmask16 rest = static_cast<__mmask16>(~(r.in[0] | r.in[1]));
+  r.row[2] = rest ? _mm512_mask_reduce_min_epu32(rest, index) : r.row[0];
+  r.row[3] = rest ? _mm512_mask_reduce_max_epu32(rest, index) : r.row[0];
+  r.in[2] = rest & _mm512_cmpeq_epi32_mask(index, splat(r.row[2]));
+  r.in[3] = rest & _mm512_cmpeq_epi32_mask(index, splat(r.row[3])) & static_cast<__mmask16>(~r.in[2]);
+  r.other = rest & static_cast<__mmask16>(~(r.in[2] | r.in[3]));
   return r;
 }
 
 FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::uint32_t offset) {
   act &= c.alive;
   if (!act) return 0;
-  const __mmask16 in_low = act & r.in_low;
-  const __mmask16 in_high = act & r.in_high;
+  __m512i* at_row[4];
+  __m512i words[4];
+  for (int g = 0; g < 4; ++g) {
+    at_row[g] = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.row[g] + offset) * 16);
+    words[g] = _mm512_load_si512(at_row[g]);
+  }
+  __m512i w = words[0];
+  for (int g = 1; g < 4; ++g) w = _mm512_mask_mov_epi32(w, r.in[g], words[g]);
   const __mmask16 left = act & r.other;
-  auto* low_row = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.low + offset) * 16);
-  auto* high_row =
-      reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.high + offset) * 16);
-  const __m512i low_words = _mm512_load_si512(low_row);
-  const __m512i high_words = _mm512_load_si512(high_row);
-  __m512i w = _mm512_mask_mov_epi32(low_words, in_high, high_words);
   __m512i at = _mm512_setzero_si512();
   if (left) {
     at = _mm512_add_epi32(_mm512_slli_epi32(_mm512_add_epi32(r.index, splat(offset)), 4),
@@ -259,10 +265,10 @@ FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::
     w = _mm512_mask_i32gather_epi32(w, left, at, c.models, 4);
   }
   const __mmask16 one = bin_word(c, act, w);
-  // The high row first: when it is the low row (one index), the second store, which holds
-  // the update, is the one that stays.
-  _mm512_store_si512(high_row, _mm512_mask_mov_epi32(high_words, in_high, w));
-  _mm512_store_si512(low_row, _mm512_mask_mov_epi32(low_words, in_low, w));
+  // Last row first: a repeated row (a copy of row 0, or of row 2 in row 3) is written back
+  // unchanged before the store that holds its update.
+  for (int g = 3; g >= 0; --g)
+    _mm512_store_si512(at_row[g], _mm512_mask_mov_epi32(words[g], act & r.in[g], w));
   if (left) _mm512_mask_i32scatter_epi32(c.models, left, at, w, 4);
   return one;
 }
