@@ -151,10 +151,10 @@ FAPX_LANES_INLINE void refill(Lanes& c) {
   const __m512i at = _mm512_min_epu32(c.pos, c.end);
   const __m512i at2 = _mm512_min_epu32(_mm512_add_epi32(c.pos, _mm512_set1_epi32(4)), c.end);
   const __m512i zero = _mm512_setzero_si512();
-  const __m512i w0 = _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at, c.bytes, 1),
-                                         to_big_endian);
-  const __m512i w1 = _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at2, c.bytes, 1),
-                                         to_big_endian);
+  const __m512i w0 =
+      _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at, c.bytes, 1), to_big_endian);
+  const __m512i w1 =
+      _mm512_shuffle_epi8(_mm512_mask_i32gather_epi32(zero, low, at2, c.bytes, 1), to_big_endian);
   // The 64-bit buffer next:next2 shifted right by s = 8 x avail bits; shift counts of 32
   // or more (and "negative" ones, huge as unsigned) give 0 in vpsllvd / vpsrlvd.
   const __m512i s_bits = _mm512_slli_epi32(c.avail, 3);
@@ -172,11 +172,13 @@ FAPX_LANES_INLINE void refill(Lanes& c) {
 
 // One byte shift of the lanes in m: range <<= 8, code = (code << 8) | next byte.
 FAPX_LANES_INLINE void shift_in(Lanes& c, __mmask16 m) {
-  c.alive &= static_cast<__mmask16>(~(m & _mm512_cmpeq_epi32_mask(c.avail, _mm512_setzero_si512())));
+  c.alive &=
+      static_cast<__mmask16>(~(m & _mm512_cmpeq_epi32_mask(c.avail, _mm512_setzero_si512())));
   c.range = _mm512_mask_slli_epi32(c.range, m, c.range, 8);
   c.code =
       _mm512_mask_or_epi32(c.code, m, _mm512_slli_epi32(c.code, 8), _mm512_srli_epi32(c.next, 24));
-  c.next = _mm512_mask_or_epi32(c.next, m, _mm512_slli_epi32(c.next, 8), _mm512_srli_epi32(c.next2, 24));
+  c.next =
+      _mm512_mask_or_epi32(c.next, m, _mm512_slli_epi32(c.next, 8), _mm512_srli_epi32(c.next2, 24));
   c.next2 = _mm512_mask_slli_epi32(c.next2, m, c.next2, 8);
   c.avail = _mm512_mask_sub_epi32(c.avail, m, c.avail, _mm512_set1_epi32(1));
   c.shifts = _mm512_mask_add_epi32(c.shifts, m, c.shifts, _mm512_set1_epi32(1));
@@ -228,6 +230,7 @@ struct Rows {
   std::uint32_t row[4];  // smallest, largest, then the same among the other lanes
   __mmask16 in[4];       // the lanes of each (none for a repeated row)
   __mmask16 other;       // lanes of a fifth index or more: gather and scatter
+  int count;             // rows in use: 1 (one index), 2 or 4
 };
 
 FAPX_LANES_INLINE Rows rows_of(__m512i index) {
@@ -241,23 +244,26 @@ FAPX_LANES_INLINE Rows rows_of(__m512i index) {
   r.row[2] = rest ? _mm512_mask_reduce_min_epu32(rest, index) : r.row[0];
   r.row[3] = rest ? _mm512_mask_reduce_max_epu32(rest, index) : r.row[0];
   r.in[2] = rest & _mm512_cmpeq_epi32_mask(index, splat(r.row[2]));
-  r.in[3] = rest & _mm512_cmpeq_epi32_mask(index, splat(r.row[3])) & static_cast<__mmask16>(~r.in[2]);
+  r.in[3] =
+      rest & _mm512_cmpeq_epi32_mask(index, splat(r.row[3])) & static_cast<__mmask16>(~r.in[2]);
   r.other = rest & static_cast<__mmask16>(~(r.in[2] | r.in[3]));
+  r.count = rest ? 4 : r.in[1] ? 2 : 1;
   return r;
 }
 
-FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::uint32_t offset) {
-  act &= c.alive;
-  if (!act) return 0;
-  __m512i* at_row[4];
-  __m512i words[4];
-  for (int g = 0; g < 4; ++g) {
-    at_row[g] = reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.row[g] + offset) * 16);
+// bin_at() with Count rows (the rows past count are copies of row 0, and empty).
+template <int Count>
+FAPX_LANES_INLINE __mmask16 bin_rows(Lanes& c, __mmask16 act, const Rows& r, std::uint32_t offset) {
+  __m512i* at_row[Count];
+  __m512i words[Count];
+  for (int g = 0; g < Count; ++g) {
+    at_row[g] =
+        reinterpret_cast<__m512i*>(c.models + static_cast<std::size_t>(r.row[g] + offset) * 16);
     words[g] = _mm512_load_si512(at_row[g]);
   }
   __m512i w = words[0];
-  for (int g = 1; g < 4; ++g) w = _mm512_mask_mov_epi32(w, r.in[g], words[g]);
-  const __mmask16 left = act & r.other;
+  for (int g = 1; g < Count; ++g) w = _mm512_mask_mov_epi32(w, r.in[g], words[g]);
+  const __mmask16 left = Count == 4 ? act & r.other : 0;
   __m512i at = _mm512_setzero_si512();
   if (left) {
     at = _mm512_add_epi32(_mm512_slli_epi32(_mm512_add_epi32(r.index, splat(offset)), 4),
@@ -267,10 +273,20 @@ FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::
   const __mmask16 one = bin_word(c, act, w);
   // Last row first: a repeated row (a copy of row 0, or of row 2 in row 3) is written back
   // unchanged before the store that holds its update.
-  for (int g = 3; g >= 0; --g)
+  for (int g = Count - 1; g >= 0; --g)
     _mm512_store_si512(at_row[g], _mm512_mask_mov_epi32(words[g], act & r.in[g], w));
   if (left) _mm512_mask_i32scatter_epi32(c.models, left, at, w, 4);
   return one;
+}
+
+// The bin at offset from each lane's index; the row count is the same for every bin of an
+// integer, so its branch is predicted.
+FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::uint32_t offset) {
+  act &= c.alive;
+  if (!act) return 0;
+  if (r.count == 1) return bin_rows<1>(c, act, r, offset);
+  if (r.count == 2) return bin_rows<2>(c, act, r, offset);
+  return bin_rows<4>(c, act, r, offset);
 }
 
 // A bin of its own (not in an integer): the byte buffer is topped up first.

@@ -11,9 +11,12 @@
 #include <vector>
 
 #include "codec/codec_test_support.h"
+#include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "codec/frame_syntax.h"
 #include "codec/stream_format.h"
+#include "common/test_data.h"
+#include "core/fap_file.h"
 
 namespace fapx::codec {
 namespace {
@@ -240,6 +243,130 @@ TEST(PacketLanes, DamagedPayloadsAreGivenBackOrDecodedAsOneByOne) {
     given_back += counts.given_back;
   }
   EXPECT_GT(given_back, 0);
+}
+
+// What a StreamDecoder delivers, frame by frame.
+struct Delivered {
+  std::vector<FapFrame> frames;
+  std::vector<long> numbers;
+  std::vector<std::uint64_t> indices;
+  std::vector<FrameInfo> info;
+  std::vector<std::string> warnings;
+  std::uint64_t packets = 0;
+};
+
+// Fed in pieces of `chunk` bytes (0: all at once), as a pipe would.
+Delivered decode_stream(const std::vector<std::uint8_t>& stream, bool element_stats,
+                        std::size_t chunk = 0, bool conceal = false) {
+  Delivered out;
+  DecodeOptions options;
+  options.element_stats = element_stats;
+  options.conceal = conceal;
+  StreamDecoder decoder(
+      "t.fapx", options,
+      [&](const FapFrame& frame, long number, std::uint64_t index, const FrameInfo& info) {
+        out.frames.push_back(frame);
+        out.numbers.push_back(number);
+        out.indices.push_back(index);
+        out.info.push_back(info);
+      });
+  const std::size_t step = chunk ? chunk : stream.size();
+  for (std::size_t at = 0; at < stream.size(); at += step)
+    decoder.feed(
+        std::span<const std::uint8_t>(stream).subspan(at, std::min(step, stream.size() - at)));
+  decoder.finish();
+  out.warnings = decoder.warnings();
+  out.packets = decoder.stats().packets;
+  return out;
+}
+
+// The batched decoder (element stats off) against the one-packet decoder (element stats
+// on, so never batched): the same frames, numbers, frame info and warnings.
+void expect_same_delivery(const std::vector<std::uint8_t>& stream, const std::string& what,
+                          std::size_t chunk = 0, bool conceal = false) {
+  const Delivered one_by_one = decode_stream(stream, true, chunk, conceal);
+  const Delivered batched = decode_stream(stream, false, chunk, conceal);
+  ASSERT_EQ(batched.frames.size(), one_by_one.frames.size()) << what;
+  for (std::size_t f = 0; f < batched.frames.size(); ++f) {
+    const std::string at = what + " frame " + std::to_string(f);
+    ASSERT_EQ(batched.frames[f].mask, one_by_one.frames[f].mask) << at;
+    ASSERT_EQ(batched.frames[f].value, one_by_one.frames[f].value) << at;
+    ASSERT_EQ(batched.frames[f].viseme, one_by_one.frames[f].viseme) << at;
+    ASSERT_EQ(batched.frames[f].expression, one_by_one.frames[f].expression) << at;
+    ASSERT_EQ(batched.numbers[f], one_by_one.numbers[f]) << at;
+    ASSERT_EQ(batched.indices[f], one_by_one.indices[f]) << at;
+    ASSERT_EQ(batched.info[f].bits, one_by_one.info[f].bits) << at;
+    ASSERT_EQ(batched.info[f].pattern_index, one_by_one.info[f].pattern_index) << at;
+    ASSERT_EQ(batched.info[f].intra, one_by_one.info[f].intra) << at;
+    ASSERT_EQ(batched.info[f].concealed, one_by_one.info[f].concealed) << at;
+  }
+  EXPECT_EQ(batched.warnings, one_by_one.warnings) << what;
+  EXPECT_EQ(batched.packets, one_by_one.packets) << what;
+}
+
+TEST(BatchedDecoding, SameFramesAsOneByOne) {
+  FAPX_REQUIRE_LANES();
+  for (const LaneCase& c : lane_cases()) {
+    testing::SynthOptions synth = c.synth;
+    synth.frames = 1300;  // 52 packets: three full batches and a short one
+    const std::vector<std::uint8_t> stream =
+        encode_track(testing::synth_track(synth), default_codebook(), c.options);
+    expect_same_delivery(stream, "quant " + std::to_string(c.options.quant));
+    // A pipe delivering odd pieces: batches of whatever is complete at each feed.
+    expect_same_delivery(stream, "chunks, quant " + std::to_string(c.options.quant), 997);
+    if (HasFatalFailure()) return;
+  }
+}
+
+TEST(BatchedDecoding, DamageIsReportedAsOneByOne) {
+  FAPX_REQUIRE_LANES();
+  LaneCase c = lane_cases()[1];
+  c.synth.frames = 1300;
+  const std::vector<std::uint8_t> clean =
+      encode_track(testing::synth_track(c.synth), default_codebook(), c.options);
+  std::mt19937 rng(5);
+  for (int round = 0; round < 6; ++round) {
+    std::vector<std::uint8_t> stream = clean;
+    // Flipped bits (packets that fail their CRC), a cut, bytes dropped: the scan for
+    // batches must stop where the one-packet decoder would see the damage.
+    for (int flips = 0; flips < 1 + round; ++flips)
+      stream[200 + rng() % (stream.size() - 200)] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    if (round % 3 == 1) stream.resize(stream.size() - 1 - rng() % 300);
+    if (round % 3 == 2) {
+      const std::size_t at = 300 + rng() % (stream.size() - 600);
+      stream.erase(stream.begin() + static_cast<long>(at),
+                   stream.begin() + static_cast<long>(at) + 40);
+    }
+    expect_same_delivery(stream, "round " + std::to_string(round), 0, round % 2 == 0);
+    if (HasFatalFailure()) return;
+  }
+  // Two streams back to back: the second one's packets are not batched with the first's.
+  std::vector<std::uint8_t> two = clean;
+  two.insert(two.end(), clean.begin(), clean.end());
+  expect_same_delivery(two, "two streams");
+}
+
+TEST(BatchedDecoding, RealTracksSameAsOneByOne) {
+  FAPX_REQUIRE_LANES();
+  FAPX_REQUIRE_SHARED_DATA(data);
+  const std::vector<std::filesystem::path> files =
+      find_fap_files(std::array{(data / "fap").string()});
+  ASSERT_FALSE(files.empty());
+  // The real tracks are short: one after another, as a long one, at two settings.
+  Track long_track;
+  for (const auto& file : files) {
+    const Track track = read_fap_file(file).track;
+    if (track.frames.empty()) continue;
+    if (long_track.frames.empty()) long_track.fps = track.fps;
+    long_track.frames.insert(long_track.frames.end(), track.frames.begin(), track.frames.end());
+  }
+  for (const bool patterns_only : {false, true}) {
+    EncodeOptions options;
+    options.patterns_only = patterns_only;
+    expect_same_delivery(encode_track(long_track, default_codebook(), options),
+                         patterns_only ? "patterns-only" : "quant 1");
+    if (HasFatalFailure()) return;
+  }
 }
 
 }  // namespace
