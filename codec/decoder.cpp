@@ -72,11 +72,10 @@ struct StreamDecoder::Impl {
   std::optional<Damage> damage;
 
   // Whole files decode faster in batches (codec/packet_lanes.h): the packets already
-  // complete in the buffer have their syntax decoded 16 at a time, kept here until
+  // complete in the buffer are decoded 16 at a time, their frames kept in the lanes until
   // try_packet() reaches each of them. Without element stats only (the lanes keep no
   // tally), and on processors with AVX-512.
   std::unique_ptr<codec::PacketLanes> lanes;
-  std::vector<codec::LaneResult> lane_results;
   std::array<std::uint64_t, codec::PacketLanes::kLanes> lane_offsets{};  // stream offsets
   std::size_t lane_next = 0;
   std::size_t lane_count = 0;
@@ -189,23 +188,50 @@ struct StreamDecoder::Impl {
       p += parsed.packet.size;
     }
     if (n < kMinLanes) return;
-    lanes->decode(std::span<const codec::LanePacket>(batch.data(), n), frame_count, lane_results);
+    lanes->decode(std::span<const codec::LanePacket>(batch.data(), n), frame_count);
     lane_count = n;
   }
 
-  // The lanes' syntax of the packet at this stream offset, or null (decode it one by one).
-  const codec::LaneResult* lane_syntax(std::uint64_t at_offset) {
-    if (!lanes) return nullptr;
+  // The lane holding the packet at this stream offset, or -1 (decode it one by one).
+  int lane_of(std::uint64_t at_offset) {
+    if (!lanes) return -1;
     while (lane_next < lane_count && lane_offsets[lane_next] < at_offset) ++lane_next;
     if (lane_next == lane_count) fill_lanes();
-    if (lane_next == lane_count || lane_offsets[lane_next] != at_offset) return nullptr;
-    const codec::LaneResult& result = lane_results[lane_next++];
-    return result.ok ? &result : nullptr;
+    if (lane_next == lane_count || lane_offsets[lane_next] != at_offset) return -1;
+    const std::size_t lane = lane_next++;
+    return lanes->ok(lane) ? static_cast<int>(lane) : -1;
   }
 
-  // Decodes a packet whose CRC is right; false on a syntax error. With the syntax from the
-  // lanes (given), only the levels are rebuilt here.
-  bool decode_packet(const codec::PacketView& packet, const codec::LaneResult* given) {
+  // A packet the lanes decoded (lane_of()): its frames as decode_packet() gives them.
+  void take_from_lane(const codec::PacketView& packet, std::size_t lane) {
+    if (out_frames.size() < packet.frame_count) {
+      out_frames.resize(packet.frame_count);
+      out_numbers.resize(packet.frame_count);
+      out_info.resize(packet.frame_count);
+    }
+    out_count = packet.frame_count;
+    std::uint64_t previous_bits = 0;
+    for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
+      out_frames[f] = lanes->frame(lane, f);
+      out_numbers[f] = lanes->frame_number(lane, f);
+      FrameInfo& info = out_info[f];
+      info.concealed = false;
+      info.intra = f == 0;
+      info.pattern_index.resize(params.regions.size());
+      for (std::size_t k = 0; k < params.regions.size(); ++k)
+        info.pattern_index[k] = lanes->pattern(lane, f, k);
+      const std::uint64_t rounded = (lanes->tell_q8(lane, f) + 128) / 256;
+      info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
+      previous_bits = rounded;
+    }
+    const std::int64_t overhead =
+        static_cast<std::int64_t>(8 * packet.size) - static_cast<std::int64_t>(previous_bits);
+    out_info[0].bits = static_cast<std::uint32_t>(
+        std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
+  }
+
+  // Decodes a packet whose CRC is right; false on a syntax error.
+  bool decode_packet(const codec::PacketView& packet) {
     // Reused from packet to packet: no allocation per frame.
     if (out_frames.size() < packet.frame_count) {
       out_frames.resize(packet.frame_count);
@@ -225,14 +251,9 @@ struct StreamDecoder::Impl {
     std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       const bool intra = !state.have_prev;
-      const codec::FrameSyntax* frame_syntax = &syntax;
-      if (given) {
-        frame_syntax = &given->frames[f];
-      } else if (!codec::decode_frame(rc, params, state, syntax,
-                                      options.element_stats ? &local : nullptr)) {
+      if (!codec::decode_frame(rc, params, state, syntax, options.element_stats ? &local : nullptr))
         return false;
-      }
-      const codec::FrameSyntax& decoded = *frame_syntax;
+      const codec::FrameSyntax& decoded = syntax;
       if (!codec::reconstruct_levels(params, state, decoded, level, motion)) return false;
       codec::advance_state(params, state, decoded, level, motion);
       FapFrame& frame = out_frames[f];
@@ -249,13 +270,12 @@ struct StreamDecoder::Impl {
       info.pattern_index.resize(params.regions.size());  // allocates once per slot
       for (std::size_t k = 0; k < params.regions.size(); ++k)
         info.pattern_index[k] = decoded.region[k].active ? decoded.region[k].pattern : -1;
-      const std::uint64_t tell = given ? given->tell_q8[f] : rc.tell_q8();
-      const auto rounded = static_cast<std::int64_t>((tell + 128) / 256);
+      const auto rounded = static_cast<std::int64_t>((rc.tell_q8() + 128) / 256);
       info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
       coded_bits += rounded - previous_bits;
       previous_bits = rounded;
     }
-    if (!given && rc.corrupt()) return false;
+    if (rc.corrupt()) return false;
     const std::int64_t overhead = static_cast<std::int64_t>(8 * packet.size) - coded_bits;
     out_info[0].bits = static_cast<std::uint32_t>(
         std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
@@ -363,7 +383,10 @@ struct StreamDecoder::Impl {
       pos += packet.size;
       return;
     }
-    if (!decode_packet(packet, lane_syntax(at_offset))) {
+    const int lane = lane_of(at_offset);
+    if (lane >= 0) {
+      take_from_lane(packet, static_cast<std::size_t>(lane));
+    } else if (!decode_packet(packet)) {
       note_damage(at_offset,
                   "packet of " +
                       frame_range(packet.first_frame, packet.first_frame + packet.frame_count - 1) +

@@ -94,8 +94,16 @@ PacketLanes::PacketLanes(const CodingParams& params) : params_(&params) {
     RegionPlan plan;
     plan.patterns = static_cast<int>(region.patterns.size());
     plan.tree_bits = region.tree_bits;
-    for (const std::uint8_t i : region.index)
-      if (params.header_mask.test(i)) plan.faps.push_back(i);
+    plan.places = static_cast<std::uint32_t>(region.index.size());
+    for (std::size_t j = 0; j < region.index.size(); ++j) {
+      if (!params.header_mask.test(region.index[j])) continue;
+      plan.faps.push_back(region.index[j]);
+      plan.slot.push_back(static_cast<std::uint32_t>(j));
+    }
+    for (const PatternTable& pattern : region.patterns) {
+      plan.ratio.insert(plan.ratio.end(), pattern.ratio.begin(), pattern.ratio.end());
+      plan.max_ratio.push_back(pattern.max_ratio);
+    }
     plan.active = region_active(region, params.header_mask);
     plan_.push_back(std::move(plan));
   }
@@ -135,6 +143,8 @@ struct Lanes {
 };
 
 FAPX_LANES_INLINE __m512i splat(std::uint32_t v) { return _mm512_set1_epi32(static_cast<int>(v)); }
+
+FAPX_LANES_INLINE __m512i lane_ids64() { return _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0); }
 
 FAPX_LANES_INLINE __m512i lane_ids() {
   return _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
@@ -420,8 +430,82 @@ struct LaneJob {
   std::uint32_t frame_count;
   std::size_t lanes;
   const std::int64_t* first_frame;
-  std::vector<LaneResult>* out;
+  // Results, [lane][frame] (patterns: [lane][frame][region]).
+  FapFrame* frames;
+  long* numbers;
+  std::int32_t* patterns;
+  std::uint64_t* tells;
 };
+
+// The levels of spec 8 for one half of the lanes (8 of them, int64 and binary64), written as
+// reconstruct_levels() and advance_state() compute them for a frame whose mask is the
+// previous frame's: the same binary64 products and sums, in the same order (no FMA: the
+// target has none), so the same levels.
+struct HalfLevels {
+  __m512i level[kFapCount], last_change[kFapCount], err_hold[kFapCount], err_velocity[kFapCount],
+      next_velocity[kFapCount];
+};
+
+// Lanes 0-7 (h = 0) or 8-15 (h = 1) of a vector of 16.
+FAPX_LANES_INLINE __m256i half_of(__m512i v, int h) {
+  return h ? _mm512_extracti32x8_epi32(v, 1) : _mm512_castsi512_si256(v);
+}
+
+// round(x) half away from zero, for |x| < 2^40 (round_known_in_range()).
+FAPX_LANES_INLINE __m512i round_lanes(__m512d x) {
+  const __m512d half = _mm512_castsi512_pd(
+      _mm512_or_si512(_mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MIN)),
+                      _mm512_castpd_si512(_mm512_set1_pd(0.5))));
+  return _mm512_cvttpd_epi64(_mm512_add_pd(x, half));
+}
+
+// |x| < 2^40 as a mask of 8 lanes (binary64, like round_level()).
+FAPX_LANES_INLINE __mmask8 in_level_range(__m512d x) {
+  const __m512d magnitude =
+      _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(INT64_MAX)));
+  return _mm512_cmp_pd_mask(magnitude, _mm512_set1_pd(static_cast<double>(wire::kMaxLevel)),
+                            _CMP_LT_OQ);
+}
+
+// |level| <= 2^40 (level_out_of_range()).
+FAPX_LANES_INLINE __mmask8 level_fits(__m512i level) {
+  return _mm512_cmple_epu64_mask(_mm512_abs_epi64(level), _mm512_set1_epi64(wire::kMaxLevel));
+}
+
+// E - (E >> 2) + min(|e|, 2^20) in int64 lanes (advance_faps()).
+FAPX_LANES_INLINE __m512i decayed64(__m512i sum, __m512i error) {
+  const __m512i capped = _mm512_min_epu64(_mm512_abs_epi64(error), _mm512_set1_epi64(1 << 20));
+  return _mm512_add_epi64(_mm512_sub_epi64(sum, _mm512_srli_epi64(sum, 2)), capped);
+}
+
+// The decoded value of FAP index i, level x step (levels_to_fapu()), into each lane's frame;
+// bad collects the lanes whose level is out of range.
+FAPX_LANES_INLINE void emit_value(double* base, __m512i value_at, std::size_t i, double step,
+                                  __m512i level, __mmask8& bad) {
+  bad |= static_cast<__mmask8>(~level_fits(level));
+  const __m512d value = _mm512_mul_pd(_mm512_cvtepi64_pd(level), _mm512_set1_pd(step));
+  _mm512_i64scatter_pd(
+      base, _mm512_add_epi64(value_at, _mm512_set1_epi64(static_cast<long long>(i))), value, 8);
+}
+
+// advance_faps() for one FAP masked in this frame and (inter) in the previous one: the
+// change the patterns did not explain feeds the two error sums; intra frames only keep the
+// level.
+FAPX_LANES_INLINE void advance_fap(HalfLevels& s, std::size_t i, __m512i level, __m512i motion,
+                                   bool inter, bool had_change) {
+  if (inter) {
+    const __m512i change = _mm512_sub_epi64(_mm512_sub_epi64(level, s.level[i]), motion);
+    const __m512i hold = decayed64(s.err_hold[i], change);
+    const __m512i velocity =
+        had_change ? decayed64(s.err_velocity[i], _mm512_sub_epi64(change, s.last_change[i]))
+                   : s.err_velocity[i];
+    s.err_hold[i] = hold;
+    s.err_velocity[i] = velocity;
+    s.last_change[i] = change;
+    s.next_velocity[i] = _mm512_maskz_mov_epi64(_mm512_cmplt_epi64_mask(velocity, hold), change);
+  }
+  s.level[i] = level;
+}
 
 // The frame syntax of spec 7 with the state of spec 8 that the syntax needs (previous
 // pattern, rep_level and mode per region, the rep_level velocity, the contexts c), in
@@ -460,9 +544,13 @@ FAPX_LANES_TARGET void run_lanes(Lanes& caller, const LaneJob& job) {
   const bool has_viseme = params.header_mask.test(0);
   const bool has_expression = params.header_mask.test(1);
 
-  alignas(64) std::int32_t lane_value[PacketLanes::kLanes];
   alignas(64) std::int32_t frame_offset[PacketLanes::kLanes] = {};
-  std::vector<LaneResult>& out = *job.out;
+  // The levels and velocity state of every FAP (spec 8), lanes 0-7 and 8-15.
+  static thread_local HalfLevels halves[2];
+  for (HalfLevels& half : halves)
+    for (std::size_t i = 0; i < kFapCount; ++i)
+      half.level[i] = half.last_change[i] = half.err_hold[i] = half.err_velocity[i] =
+          half.next_velocity[i] = zero;
 
   for (std::uint32_t f = 0; f < job.frame_count; ++f) {
     const bool intra = f == 0;
@@ -558,57 +646,97 @@ FAPX_LANES_TARGET void run_lanes(Lanes& caller, const LaneJob& job) {
       }
     }
 
-    // The frame's syntax into each lane's FrameSyntax, and tell_q8().
+    // The levels (spec 8), the frame in FAPU, its number, patterns and tell_q8().
+    const std::size_t frame_stride = sizeof(FapFrame) / sizeof(double);
+    for (int h = 0; h < 2; ++h) {
+      HalfLevels& state = halves[h];
+      const bool inter = !intra;
+      const bool had_change = f >= 2;  // the mask never changes on the lanes' path
+      // Where lane l's frame f keeps value[0], in doubles from frames.
+      const __m512i value_at = _mm512_add_epi64(
+          _mm512_mullo_epi64(
+              _mm512_add_epi64(
+                  _mm512_mullo_epi64(_mm512_add_epi64(lane_ids64(), _mm512_set1_epi64(8 * h)),
+                                     _mm512_set1_epi64(job.frame_count)),
+                  _mm512_set1_epi64(f)),
+              _mm512_set1_epi64(static_cast<long long>(frame_stride))),
+          _mm512_set1_epi64(static_cast<long long>(offsetof(FapFrame, value) / sizeof(double))));
+      auto* const base = reinterpret_cast<double*>(job.frames);
+      __mmask8 bad = 0;
+      for (std::size_t k = 0; k < region_count; ++k) {
+        const PacketLanes::RegionPlan& plan = regions[k];
+        if (!plan.active) continue;
+        const __m256i p = half_of(pattern[k], h);
+        const __m512d r = _mm512_cvtepi32_pd(half_of(rep[k], h));
+        const __m512d r_motion =
+            _mm512_cvtepi32_pd(half_of(_mm512_sub_epi32(rep[k], prev_rep[k]), h));
+        const __m512i m = _mm512_cvtepi32_epi64(half_of(mode[k], h));
+        const __mmask8 temporal =
+            _mm512_cmpeq_epi64_mask(m, _mm512_set1_epi64(wire::kResidualTemporal));
+        const __mmask8 residual =
+            _mm512_cmpneq_epi64_mask(m, _mm512_set1_epi64(wire::kResidualNone));
+        // Every product of the pattern in range at once (PatternTable::max_ratio).
+        const __m512d max_ratio = _mm512_i32gather_pd(p, plan.max_ratio.data(), 8);
+        bad |= static_cast<__mmask8>(~in_level_range(_mm512_mul_pd(max_ratio, r_motion)));
+        bad |= static_cast<__mmask8>(~temporal) &
+               static_cast<__mmask8>(~in_level_range(_mm512_mul_pd(max_ratio, r)));
+        const __m256i row = _mm256_mullo_epi32(p, _mm256_set1_epi32(static_cast<int>(plan.places)));
+        for (std::size_t j = 0; j < plan.faps.size(); ++j) {
+          const std::size_t i = plan.faps[j];
+          const __m512d ratio = _mm512_i32gather_pd(
+              _mm256_add_epi32(row, _mm256_set1_epi32(static_cast<int>(plan.slot[j]))),
+              plan.ratio.data(), 8);
+          const __m512i moved = round_lanes(_mm512_mul_pd(ratio, r_motion));
+          const __m512i spatial = round_lanes(_mm512_mul_pd(ratio, r));
+          const __m512i residual_value =
+              _mm512_maskz_mov_epi64(residual, _mm512_cvtepi32_epi64(half_of(coded[i], h)));
+          __m512i level = _mm512_add_epi64(spatial, residual_value);
+          if (inter)
+            level = _mm512_mask_add_epi64(
+                level, temporal,
+                _mm512_add_epi64(_mm512_add_epi64(state.level[i], moved), state.next_velocity[i]),
+                residual_value);
+          emit_value(base, value_at, i, params.step[i], level, bad);
+          advance_fap(state, i, level, moved, inter, had_change);
+        }
+      }
+      for (const std::uint8_t i : *job.plain) {
+        const __m512i value = _mm512_cvtepi32_epi64(half_of(coded[i], h));
+        const __m512i level =
+            inter
+                ? _mm512_add_epi64(_mm512_add_epi64(state.level[i], state.next_velocity[i]), value)
+                : value;
+        emit_value(base, value_at, i, params.step[i], level, bad);
+        advance_fap(state, i, level, _mm512_setzero_si512(), inter, had_change);
+      }
+      c.alive &= static_cast<__mmask16>(~(static_cast<unsigned>(bad) << (8 * h)));
+    }
     alignas(64) std::int32_t range[PacketLanes::kLanes], shifts[PacketLanes::kLanes];
     store(c.range, range);
     store(c.shifts, shifts);
+    alignas(64) std::int32_t v[kVisemeFieldCount + kExpressionFieldCount][PacketLanes::kLanes];
+    for (int i = 0; i < kVisemeFieldCount; ++i) store(viseme[i], v[i]);
+    for (int i = 0; i < kExpressionFieldCount; ++i) store(expression[i], v[kVisemeFieldCount + i]);
+    alignas(64) std::int32_t lane_pattern[wire::kMaxRegions][PacketLanes::kLanes];
+    for (std::size_t k = 0; k < region_count; ++k)
+      if (regions[k].active) store(pattern[k], lane_pattern[k]);
     for (std::size_t lane = 0; lane < job.lanes; ++lane) {
-      LaneResult& r = out[lane];
+      const std::size_t at = lane * job.frame_count + f;
       const auto bits = static_cast<std::uint32_t>(range[lane]);
-      r.tell_q8[f] =
+      job.tells[at] =
           (8 * static_cast<std::uint64_t>(static_cast<std::uint32_t>(shifts[lane])) + 32) * 256 -
           (bits >= wire::kTopValue ? log2_q8(bits) : 0);
-      FrameSyntax& fs = r.frames[f];
-      fs.frame_number = intra ? static_cast<long>(job.first_frame[lane] + frame_offset[lane])
-                              : r.frames[f - 1].frame_number + 1;
-      fs.mask = params.header_mask;
-    }
-    if (has_viseme) {
-      alignas(64) std::int32_t v[kVisemeFieldCount][PacketLanes::kLanes];
-      for (int i = 0; i < kVisemeFieldCount; ++i) store(viseme[i], v[i]);
-      for (std::size_t lane = 0; lane < job.lanes; ++lane)
-        out[lane].frames[f].viseme = Viseme{v[0][lane], v[1][lane], v[2][lane], v[3][lane]};
-    }
-    if (has_expression) {
-      alignas(64) std::int32_t v[kExpressionFieldCount][PacketLanes::kLanes];
-      for (int i = 0; i < kExpressionFieldCount; ++i) store(expression[i], v[i]);
-      for (std::size_t lane = 0; lane < job.lanes; ++lane)
-        out[lane].frames[f].expression =
-            Expression{v[0][lane], v[1][lane], v[2][lane], v[3][lane], v[4][lane], v[5][lane]};
-    }
-    alignas(64) std::int32_t lane_pattern[PacketLanes::kLanes], lane_rep[PacketLanes::kLanes],
-        lane_mode[PacketLanes::kLanes];
-    for (std::size_t k = 0; k < region_count; ++k) {
-      const bool active = regions[k].active;
-      if (active) {
-        store(pattern[k], lane_pattern);
-        store(rep[k], lane_rep);
-        store(mode[k], lane_mode);
-      }
-      for (std::size_t lane = 0; lane < job.lanes; ++lane) {
-        RegionSyntax& rs = out[lane].frames[f].region[k];
-        rs.active = active;
-        if (!active) continue;
-        rs.pattern = lane_pattern[lane];
-        rs.rep = lane_rep[lane];
-        rs.mode = lane_mode[lane];
-      }
-    }
-    for (std::size_t i = 0; i < kFapCount; ++i) {
-      if (!params.header_mask.test(i)) continue;
-      store(coded[i], lane_value);
-      for (std::size_t lane = 0; lane < job.lanes; ++lane)
-        out[lane].frames[f].coded[i] = lane_value[lane];
+      job.numbers[at] = intra ? static_cast<long>(job.first_frame[lane] + frame_offset[lane])
+                              : job.numbers[at - 1] + 1;
+      FapFrame& frame = job.frames[at];
+      frame.mask = params.header_mask;
+      if (has_viseme) frame.viseme = Viseme{v[0][lane], v[1][lane], v[2][lane], v[3][lane]};
+      if (has_expression)
+        frame.expression =
+            Expression{v[4][lane], v[5][lane], v[6][lane], v[7][lane], v[8][lane], v[9][lane]};
+      std::int32_t* patterns = job.patterns + at * region_count;
+      for (std::size_t k = 0; k < region_count; ++k)
+        patterns[k] = regions[k].active ? lane_pattern[k][lane] : -1;
     }
 
     // advance_state()'s part the syntax needs: the previous region syntax and the rep_level
@@ -675,11 +803,9 @@ FAPX_LANES_TARGET void spread_models(std::uint32_t* models, const std::uint32_t*
 #pragma GCC diagnostic pop
 #endif
 
-void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t frame_count,
-                         std::vector<LaneResult>& out) {
+void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t frame_count) {
   const CodingParams& params = *params_;
   const std::size_t lanes = packets.size();
-  if (out.size() < lanes) out.resize(lanes);
   // The payloads one after another, each followed by 8 zero bytes (refill() says why).
   bytes_.clear();
   std::uint32_t begin[kLanes] = {}, end[kLanes] = {};
@@ -691,11 +817,15 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
     bytes_.insert(bytes_.end(), 8, 0);  // read as the zeros past the end
     first_frame[lane] = packets[lane].first_frame;
   }
-  for (std::size_t lane = 0; lane < lanes; ++lane) {
-    LaneResult& r = out[lane];
-    if (r.frames.size() < frame_count) r.frames.resize(frame_count);
-    for (FrameSyntax& fs : r.frames) fs.region.resize(params.regions.size());
-    r.tell_q8.resize(frame_count);
+  // Every lane's frames, also of lanes not in use: the scatters of the levels write all 16.
+  // FAPs off the mask stay 0 (the mask is the header's for the lifetime of this object).
+  frame_count_ = frame_count;
+  const std::size_t slots = kLanes * frame_count;
+  if (frames_.size() < slots) {
+    frames_.resize(slots);
+    numbers_.resize(slots);
+    tells_.resize(slots);
+    patterns_.resize(slots * plan_.size());
   }
   spread_models(models_.data()->lane, initial_.data(), layout_.count);
   Lanes c{};
@@ -703,10 +833,11 @@ void PacketLanes::decode(std::span<const LanePacket> packets, std::uint32_t fram
   c.fixed = initial_.data();
   c.bytes = bytes_.data();
   start_lanes(c, begin, end, lanes);
-  const LaneJob job{&params,     &layout_, &plan_,      &plain_, &plain_slot_,
-                    frame_count, lanes,    first_frame, &out};
+  const LaneJob job{&params,          &layout_,     &plan_,      &plain_,        &plain_slot_,
+                    frame_count,      lanes,        first_frame, frames_.data(), numbers_.data(),
+                    patterns_.data(), tells_.data()};
   run_lanes(c, job);
-  for (std::size_t lane = 0; lane < lanes; ++lane) out[lane].ok = (c.alive >> lane) & 1;
+  alive_ = c.alive;
 }
 
 }  // namespace fapx::codec

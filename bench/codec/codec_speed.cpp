@@ -12,9 +12,9 @@
 // stream encoded once (not timed) and decoded REPEATS times (default 10) without and with
 // the per-element bit accounting; for profiling the decoder alone (`perf record
 // build/bench/codec/codec_speed --decode-only`).
-// codec_speed --syntax [FRAMES] [REPEATS]: the frame syntax alone, per frame: the packet
-// lanes (codec/packet_lanes.h, 16 packets at a time) against decode_frame() one packet
-// after another (with the advance_state() its contexts need, which is timed too).
+// codec_speed --lanes [FRAMES] [REPEATS]: the packet lanes alone (codec/packet_lanes.h, 16
+// packets at a time: syntax and levels), per frame, against the one-packet decoder's
+// decode_frame(), reconstruct_levels(), advance_state() and levels_to_fapu().
 #include <time.h>
 #include <zlib.h>
 
@@ -284,10 +284,10 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
       n / counted.fastest, n * repeats / counted.total, complete ? "" : "  FRAME COUNT MISMATCH");
 }
 
-// The syntax of every packet of the stream, by the lanes and one by one, fastest of
-// `repeats` runs each, in ns per frame.
-void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
-                 int repeats) {
+// Every packet of the stream decoded to levels in FAPU, by the lanes and one by one (no
+// stream parsing, no output), fastest of `repeats` runs each, in ns per frame.
+void lanes_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
+                int repeats) {
   using namespace fapx::codec;
   double encode_s = 0;
   const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
@@ -308,7 +308,6 @@ void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
   long kept = 0;
   if (PacketLanes::supported()) {
     PacketLanes lanes(params);
-    std::vector<LaneResult> results;
     for (int r = 0; r < repeats; ++r) {
       kept = 0;
       const double start = cpu_seconds();
@@ -321,8 +320,8 @@ void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
                                      static_cast<std::int64_t>(packets[last].first_frame)});
           ++last;
         }
-        lanes.decode(batch, packets[first].frame_count, results);
-        for (std::size_t j = 0; j < batch.size(); ++j) kept += results[j].ok;
+        lanes.decode(batch, packets[first].frame_count);
+        for (std::size_t j = 0; j < batch.size(); ++j) kept += lanes.ok(j);
         first = last;
       }
       const double s = cpu_seconds() - start;
@@ -335,6 +334,7 @@ void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
   syntax.region.assign(params.regions.size(), RegionSyntax{});
   std::array<std::int64_t, fapx::kFapCount> level{};
   std::array<std::int64_t, fapx::kFapCount> motion{};
+  std::array<double, fapx::kFapCount> values{};
   for (int r = 0; r < repeats; ++r) {
     const double start = cpu_seconds();
     for (const PacketView& packet : packets) {
@@ -343,7 +343,9 @@ void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
       RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
       for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
         decode_frame(rc, params, state, syntax, nullptr);
+        reconstruct_levels(params, state, syntax, level, motion);
         advance_state(params, state, syntax, level, motion);
+        levels_to_fapu(level, state.prev_present, params.step, values);
       }
     }
     const double s = cpu_seconds() - start;
@@ -351,8 +353,8 @@ void syntax_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
   }
   const double n = static_cast<double>(track.size());
   std::printf(
-      "%-9s %-14s %8zu frames: syntax in lanes %7.0f ns/frame (%ld of %zu packets "
-      "kept), one by one (with advance_state) %7.0f ns/frame\n",
+      "%-9s %-14s %8zu frames: in lanes %7.0f ns/frame (%ld of %zu packets kept), one by "
+      "one %7.0f ns/frame\n",
       name, patterns_only ? "patterns-only" : "Q=1", track.size(), 1e9 * lanes_s / n, kept,
       packets.size(), 1e9 * scalar_s / n);
 }
@@ -391,7 +393,7 @@ void for_each_68_fap_row(long frames, Row row) {
 constexpr const char* kUsage =
     "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
     "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
-    "       codec_speed --syntax [FRAMES [REPEATS]]        the frame syntax alone (default 50000 "
+    "       codec_speed --lanes [FRAMES [REPEATS]]         the packet lanes alone (default 50000 "
     "10)\n"
     "       codec_speed --coder                 the integer coder alone\n";
 
@@ -428,13 +430,13 @@ int main(int argc, char** argv) {
     });
     return 0;
   }
-  if (argc > 1 && std::string_view(argv[1]) == "--syntax") {
+  if (argc > 1 && std::string_view(argv[1]) == "--lanes") {
     const long frames = count_argument(argc, argv, 2, 50000);
     const int repeats = static_cast<int>(count_argument(argc, argv, 3, 10));
-    std::printf("codec_speed --syntax: thread CPU time, all 68 FAPs, default codebook%s\n",
+    std::printf("codec_speed --lanes: thread CPU time, all 68 FAPs, default codebook%s\n",
                 fapx::codec::PacketLanes::supported() ? "" : " (no AVX-512: no lanes)");
     for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
-      syntax_only(name, track, patterns_only, repeats);
+      lanes_only(name, track, patterns_only, repeats);
     });
     return 0;
   }

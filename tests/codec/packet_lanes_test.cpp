@@ -28,12 +28,14 @@ struct Packet {
 };
 
 struct ScalarPacket {
-  bool syntax_good = true;  // decode_frame() accepted every frame and the payload's end
-  std::vector<FrameSyntax> frames;
+  bool good = true;  // decoded to its end: syntax, levels and the payload's end
+  std::vector<FapFrame> frames;
+  std::vector<long> numbers;
+  std::vector<std::vector<int>> patterns;  // [frame][region], -1 inactive
   std::vector<std::uint64_t> tell_q8;
 };
 
-// The one-packet decoder's syntax of a packet (decoder.cpp's loop without the output).
+// The one-packet decoder (decoder.cpp's loop) on one packet.
 ScalarPacket decode_one_by_one(const CodingParams& params, const Packet& packet) {
   ScalarPacket out;
   CodingState state;
@@ -45,48 +47,45 @@ ScalarPacket decode_one_by_one(const CodingParams& params, const Packet& packet)
   std::array<std::int64_t, kFapCount> level{};
   std::array<std::int64_t, kFapCount> motion{};
   for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
-    if (!decode_frame(rc, params, state, syntax, nullptr)) {
-      out.syntax_good = false;
+    if (!decode_frame(rc, params, state, syntax, nullptr) ||
+        !reconstruct_levels(params, state, syntax, level, motion)) {
+      out.good = false;
       return out;
     }
-    out.frames.push_back(syntax);
-    out.tell_q8.push_back(rc.tell_q8());
-    // The levels only matter to the syntax through the state advance_state() keeps; a
-    // level out of range ends the packet in the decoder, after the syntax was read.
-    if (!reconstruct_levels(params, state, syntax, level, motion)) return out;
     advance_state(params, state, syntax, level, motion);
+    FapFrame frame;
+    frame.mask = syntax.mask;
+    levels_to_fapu(level, state.prev_present, params.step, frame.value);
+    if (syntax.mask.test(0)) frame.viseme = syntax.viseme;
+    if (syntax.mask.test(1)) frame.expression = syntax.expression;
+    out.frames.push_back(frame);
+    out.numbers.push_back(syntax.frame_number);
+    std::vector<int> patterns;
+    for (const RegionSyntax& rs : syntax.region) patterns.push_back(rs.active ? rs.pattern : -1);
+    out.patterns.push_back(patterns);
+    out.tell_q8.push_back(rc.tell_q8());
   }
-  out.syntax_good = !rc.corrupt();
+  out.good = !rc.corrupt();
   return out;
 }
 
-void expect_same_syntax(const CodingParams& params, const FrameSyntax& a, const FrameSyntax& b,
-                        const std::string& where) {
-  ASSERT_EQ(a.frame_number, b.frame_number) << where;
-  ASSERT_EQ(a.mask, b.mask) << where;
-  if (a.mask[0]) {
-    ASSERT_EQ(a.viseme, b.viseme) << where;
-  }
-  if (a.mask[1]) {
-    ASSERT_EQ(a.expression, b.expression) << where;
-  }
-  for (std::size_t k = 0; k < params.regions.size(); ++k) {
-    ASSERT_EQ(a.region[k].active, b.region[k].active) << where << " region " << k;
-    if (!a.region[k].active) continue;
-    ASSERT_EQ(a.region[k].pattern, b.region[k].pattern) << where << " region " << k;
-    ASSERT_EQ(a.region[k].rep, b.region[k].rep) << where << " region " << k;
-    ASSERT_EQ(a.region[k].mode, b.region[k].mode) << where << " region " << k;
-    if (a.region[k].mode == wire::kResidualNone) continue;
-    for (const std::uint8_t i : params.regions[k].index) {
-      if (a.mask[i]) {
-        ASSERT_EQ(a.coded[i], b.coded[i]) << where << " FAP " << i + 1;
-      }
+void expect_same_packet(const CodingParams& params, const PacketLanes& lanes, std::size_t lane,
+                        const ScalarPacket& scalar, const std::string& where) {
+  for (std::uint32_t f = 0; f < scalar.frames.size(); ++f) {
+    const std::string at = where + " frame " + std::to_string(f);
+    const FapFrame& frame = lanes.frame(lane, f);
+    ASSERT_EQ(frame.mask, scalar.frames[f].mask) << at;
+    ASSERT_EQ(frame.value, scalar.frames[f].value) << at;
+    if (frame.mask.test(0)) {
+      ASSERT_EQ(frame.viseme, scalar.frames[f].viseme) << at;
     }
-  }
-  for (const std::uint8_t i : params.plain) {
-    if (a.mask[i]) {
-      ASSERT_EQ(a.coded[i], b.coded[i]) << where << " FAP " << i + 1;
+    if (frame.mask.test(1)) {
+      ASSERT_EQ(frame.expression, scalar.frames[f].expression) << at;
     }
+    ASSERT_EQ(lanes.frame_number(lane, f), scalar.numbers[f]) << at;
+    for (std::size_t k = 0; k < params.regions.size(); ++k)
+      ASSERT_EQ(lanes.pattern(lane, f, k), scalar.patterns[f][k]) << at << " region " << k;
+    ASSERT_EQ(lanes.tell_q8(lane, f), scalar.tell_q8[f]) << at;
   }
 }
 
@@ -125,7 +124,6 @@ Counts compare_with_lanes(const std::vector<std::uint8_t>& stream, const Codeboo
   }
   PacketLanes lanes(params);
   EXPECT_TRUE(lanes.usable());
-  std::vector<LaneResult> results;
   for (std::size_t first = 0; first < packets.size();) {
     std::size_t last = first;
     while (last < packets.size() && last - first < PacketLanes::kLanes &&
@@ -134,26 +132,22 @@ Counts compare_with_lanes(const std::vector<std::uint8_t>& stream, const Codeboo
     std::vector<LanePacket> batch;
     for (std::size_t j = first; j < last; ++j)
       batch.push_back(LanePacket{packets[j].payload, packets[j].first_frame});
-    lanes.decode(batch, packets[first].frame_count, results);
+    lanes.decode(batch, packets[first].frame_count);
     for (std::size_t j = first; j < last; ++j) {
-      const LaneResult& lane = results[j - first];
+      const std::size_t lane = j - first;
       const ScalarPacket scalar = decode_one_by_one(params, packets[j]);
-      if (!lane.ok) {
+      if (!lanes.ok(lane)) {
         ++counts.given_back;
         continue;
       }
       ++counts.kept;
       const std::string where = "packet " + std::to_string(j);
-      // A packet the lanes keep is one the one-packet decoder reads to its end.
-      EXPECT_TRUE(scalar.syntax_good) << where;
-      for (std::size_t f = 0; f < scalar.frames.size(); ++f) {
-        const std::string at = where + " frame " + std::to_string(f);
-        expect_same_syntax(params, lane.frames[f], scalar.frames[f], at);
-        if (::testing::Test::HasFatalFailure()) return counts;
-        EXPECT_EQ(lane.tell_q8[f], scalar.tell_q8[f]) << at;
-        ++counts.frames;
-      }
+      // A packet the lanes keep is one the one-packet decoder decodes to its end.
+      EXPECT_TRUE(scalar.good) << where;
+      if (!scalar.good) continue;
+      expect_same_packet(params, lanes, lane, scalar, where);
       if (::testing::Test::HasFatalFailure()) return counts;
+      counts.frames += packets[j].frame_count;
     }
     first = last;
   }
@@ -199,7 +193,7 @@ std::vector<LaneCase> lane_cases() {
   GTEST_SKIP() << "this processor has no AVX-512 " \
                   "(F, BW, DQ, VL): the lanes are not run"
 
-TEST(PacketLanes, SameSyntaxAndTellAsDecodeFrame) {
+TEST(PacketLanes, SameFramesAndTellAsOnePacketDecoding) {
   FAPX_REQUIRE_LANES();
   for (const Codebook& codebook : {fapx::testing::hand_codebook(), default_codebook()}) {
     for (const LaneCase& c : lane_cases()) {
