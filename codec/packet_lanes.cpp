@@ -104,6 +104,12 @@ PacketLanes::PacketLanes(const CodingParams& params) : params_(&params) {
       plan.ratio.insert(plan.ratio.end(), pattern.ratio.begin(), pattern.ratio.end());
       plan.max_ratio.push_back(pattern.max_ratio);
     }
+    if (region.patterns.size() <= 16) {
+      plan.ratio_by_place.assign(16 * region.index.size(), 0.0);
+      for (std::size_t p = 0; p < region.patterns.size(); ++p)
+        for (std::size_t j = 0; j < region.index.size(); ++j)
+          plan.ratio_by_place[16 * j + p] = region.patterns[p].ratio[j];
+    }
     plan.active = region_active(region, params.header_mask);
     plan_.push_back(std::move(plan));
   }
@@ -681,11 +687,20 @@ FAPX_LANES_TARGET void run_lanes(Lanes& caller, const LaneJob& job) {
         bad |= static_cast<__mmask8>(~temporal) &
                static_cast<__mmask8>(~in_level_range(_mm512_mul_pd(max_ratio, r)));
         const __m256i row = _mm256_mullo_epi32(p, _mm256_set1_epi32(static_cast<int>(plan.places)));
+        const bool by_place = !plan.ratio_by_place.empty();
+        const __m512i p64 = _mm512_cvtepi32_epi64(p);
         for (std::size_t j = 0; j < plan.faps.size(); ++j) {
           const std::size_t i = plan.faps[j];
-          const __m512d ratio = _mm512_i32gather_pd(
-              _mm256_add_epi32(row, _mm256_set1_epi32(static_cast<int>(plan.slot[j]))),
-              plan.ratio.data(), 8);
+          // Each lane's pattern's ratio: a permutation of the place's 16 ratios, or a gather.
+          __m512d ratio;
+          if (by_place) {
+            const double* place = plan.ratio_by_place.data() + 16 * plan.slot[j];
+            ratio = _mm512_permutex2var_pd(_mm512_loadu_pd(place), p64, _mm512_loadu_pd(place + 8));
+          } else {
+            ratio = _mm512_i32gather_pd(
+                _mm256_add_epi32(row, _mm256_set1_epi32(static_cast<int>(plan.slot[j]))),
+                plan.ratio.data(), 8);
+          }
           const __m512i moved = round_lanes(_mm512_mul_pd(ratio, r_motion));
           const __m512i spatial = round_lanes(_mm512_mul_pd(ratio, r));
           const __m512i residual_value =

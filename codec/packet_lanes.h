@@ -77,12 +77,13 @@ class PacketLanes {
   struct RegionPlan {
     int patterns = 0;
     int tree_bits = 0;
-    bool active = false;              // the region has a FAP of the header mask
-    std::vector<std::uint8_t> faps;   // fap_index() of its FAPs in the header mask, in order
-    std::vector<std::uint32_t> slot;  // each one's place in the region (RegionTable::faps)
-    std::vector<double> ratio;        // [pattern][place]: PatternTable::ratio
-    std::vector<double> max_ratio;    // [pattern]: PatternTable::max_ratio
-    std::uint32_t places = 0;         // RegionTable::faps.size()
+    bool active = false;                 // the region has a FAP of the header mask
+    std::vector<std::uint8_t> faps;      // fap_index() of its FAPs in the header mask, in order
+    std::vector<std::uint32_t> slot;     // each one's place in the region (RegionTable::faps)
+    std::vector<double> ratio;           // [pattern][place]: PatternTable::ratio
+    std::vector<double> ratio_by_place;  // [place][16 patterns], when there are at most 16
+    std::vector<double> max_ratio;       // [pattern]: PatternTable::max_ratio
+    std::uint32_t places = 0;            // RegionTable::faps.size()
   };
 
  private:
