@@ -1,0 +1,109 @@
+// libFuzzer: the batched decoder (codec/packet_lanes.h, used when element stats are off)
+// against the one-packet decoder, on arbitrary payloads. The bytes after the first become
+// 4 to 19 correctly framed packets of one frame count behind a valid stream header, so that
+// the lanes take them in batches; the first byte picks the coding settings. Both decoders
+// must deliver the same frames, frame numbers and frame info, and the same warnings.
+#include <cstdint>
+#include <cstdlib>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "codec/codec.h"
+#include "codec/decoder.h"
+#include "codec/stream_format.h"
+#include "codec/wire.h"
+#include "core/error.h"
+#include "patterns/codebook.h"
+
+namespace {
+
+const fapx::Codebook& fuzz_codebook() {
+  static const fapx::Codebook codebook = [] {
+    fapx::Codebook c;
+    c.description = "fuzz lanes";
+    fapx::PatternRegion lips;
+    lips.name = "lips";
+    lips.faps = {4, 5, 8, 51};
+    lips.patterns = {fapx::MotionPattern{0, {1, -0.5, 0.8, 1.2}, -100, 100, 10},
+                     fapx::MotionPattern{0, {1, 1, 0.25, -3}, -100, 100, 5},
+                     fapx::MotionPattern{1, {2, 1, 0, 0}, -100, 100, 1}};
+    lips.transitions = {{5, 1, 1}, {1, 5, 1}, {1, 1, 5}};
+    fapx::PatternRegion brow;
+    brow.name = "brow";
+    brow.faps = {31, 32};
+    brow.patterns = {fapx::MotionPattern{0, {1, 1}, -10, 10, 3},
+                     fapx::MotionPattern{1, {1e9, 1}, -10, 10, 3}};
+    brow.transitions = {{3, 1}, {1, 3}};
+    c.regions = {lips, brow};
+    return c;
+  }();
+  return codebook;
+}
+
+struct Delivered {
+  std::vector<fapx::FapFrame> frames;
+  std::vector<long> numbers;
+  std::vector<std::uint32_t> bits;
+  std::vector<std::vector<int>> patterns;
+  std::vector<std::string> warnings;
+};
+
+Delivered decode(std::span<const std::uint8_t> stream, bool element_stats) {
+  Delivered out;
+  fapx::DecodeOptions options;
+  options.external = &fuzz_codebook();
+  options.element_stats = element_stats;
+  try {
+    fapx::StreamDecoder decoder("fuzz", options,
+                                [&](const fapx::FapFrame& frame, long number, std::uint64_t,
+                                    const fapx::FrameInfo& info) {
+                                  out.frames.push_back(frame);
+                                  out.numbers.push_back(number);
+                                  out.bits.push_back(info.bits);
+                                  out.patterns.push_back(info.pattern_index);
+                                });
+    decoder.feed(stream);
+    decoder.finish();
+    out.warnings = decoder.warnings();
+  } catch (const fapx::Error& e) {
+    out.warnings.push_back(e.what());
+  }
+  return out;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 2) return 0;
+  fapx::codec::StreamHeader h;
+  h.version_major = fapx::wire::kVersionMajor;
+  h.version_minor = fapx::wire::kVersionMinor;
+  h.fps = 25;
+  h.quant_mode = (data[0] & 2) ? fapx::wire::kQuantModeMaxError : fapx::wire::kQuantModeFapQuant;
+  h.fap_quant = static_cast<std::uint8_t>((data[0] >> 3) & 0x1F);
+  h.max_error = 0.5 + (data[0] >> 3);
+  h.flags = fapx::wire::kFlagCodebookEmbedded;
+  if (data[0] & 4) h.flags |= fapx::wire::kFlagPatternsOnly;
+  h.codebook = fapx::serialize_codebook(fuzz_codebook());
+  h.codebook_id = fapx::codec::codebook_id_of(fapx::codebook_hash(fuzz_codebook()));
+  const bool high_level = data[0] & 1;
+  for (int fap : {3, 4, 5, 8, 31, 32, 48, 51}) h.fap_mask.set(static_cast<std::size_t>(fap - 1));
+  if (high_level) h.fap_mask.set(0).set(1);
+  const std::uint32_t frames = 1 + data[1] % 12;
+  h.intra_period = frames;
+  std::vector<std::uint8_t> stream = fapx::codec::write_stream_header(h);
+  // The payloads: equal shares of the rest, 4 to 19 of them.
+  const std::span<const std::uint8_t> rest(data + 2, size - 2);
+  const std::size_t packets = 4 + (rest.empty() ? 0 : rest[0] % 16);
+  const std::size_t share = rest.size() / packets;
+  for (std::size_t p = 0; p < packets; ++p)
+    fapx::codec::write_packet(stream, p * frames, frames, rest.subspan(p * share, share));
+  const Delivered one_by_one = decode(stream, true);
+  const Delivered batched = decode(stream, false);
+  if (!(batched.frames == one_by_one.frames) || batched.numbers != one_by_one.numbers ||
+      batched.bits != one_by_one.bits || batched.patterns != one_by_one.patterns ||
+      batched.warnings != one_by_one.warnings)
+    std::abort();
+  return 0;
+}
