@@ -85,6 +85,11 @@ struct StreamDecoder::Impl {
 
   // One packet's output, emitted only when the whole packet decoded.
   std::vector<FapFrame> out_frames;
+  // The packet's frames in the lanes when it came from them (valid until the next batch).
+  const FapFrame* lane_frames = nullptr;
+  const FapFrame& out_frame(std::size_t f) const {
+    return lane_frames ? lane_frames[f] : out_frames[f];
+  }
   std::vector<long> out_numbers;
   std::vector<FrameInfo> out_info;
   std::size_t out_count = 0;
@@ -204,15 +209,15 @@ struct StreamDecoder::Impl {
 
   // A packet the lanes decoded (lane_of()): its frames as decode_packet() gives them.
   void take_from_lane(const codec::PacketView& packet, std::size_t lane) {
-    if (out_frames.size() < packet.frame_count) {
-      out_frames.resize(packet.frame_count);
+    if (out_numbers.size() < packet.frame_count) {
       out_numbers.resize(packet.frame_count);
       out_info.resize(packet.frame_count);
     }
     out_count = packet.frame_count;
+    // The frames stay in the lanes until the packet is emitted (no copy).
+    lane_frames = &lanes->frame(lane, 0);
     std::uint64_t previous_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
-      out_frames[f] = lanes->frame(lane, f);
       out_numbers[f] = lanes->frame_number(lane, f);
       FrameInfo& info = out_info[f];
       info.concealed = false;
@@ -232,6 +237,7 @@ struct StreamDecoder::Impl {
 
   // Decodes a packet whose CRC is right; false on a syntax error.
   bool decode_packet(const codec::PacketView& packet) {
+    lane_frames = nullptr;
     // Reused from packet to packet: no allocation per frame.
     if (out_frames.size() < packet.frame_count) {
       out_frames.resize(packet.frame_count);
@@ -299,10 +305,11 @@ struct StreamDecoder::Impl {
       }
     }
     for (std::size_t f = 0; f < out_count; ++f) {
-      sink(out_frames[f], out_numbers[f], first_frame + f, out_info[f]);
+      sink(out_frame(f), out_numbers[f], first_frame + f, out_info[f]);
       ++frames_out;
     }
-    last_frame = out_frames[out_count - 1];
+    last_frame = out_frame(out_count - 1);
+    lane_frames = nullptr;
     last_number = out_numbers[out_count - 1];
     have_last = true;
     next_frame = first_frame + out_count;
