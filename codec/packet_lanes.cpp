@@ -235,12 +235,13 @@ FAPX_LANES_INLINE __mmask16 bin_word(Lanes& c, __mmask16 act, __m512i& w) {
   return one;
 }
 
-// A bin of a model each lane keeps (index[lane] into the lane models). Lanes mostly share
-// a model or use one of two (a residual's context c, a pattern-tree node): the rows of the
-// smallest and the largest index are read and written whole, as vectors; the lanes of any
-// other index gather and scatter. The two rows are found from the indices alone, not from
-// which lanes decode the bin (that would put the search on the chain from bin to bin), and
-// once per integer: its bins are at fixed offsets from its first word.
+// A bin of a model each lane keeps (index[lane] into the lane models). The lanes of an
+// integer mostly share a model or use one of a few (the context c, spatial or temporal):
+// the rows of up to four indices (the smallest and largest, then the same among the other
+// lanes) are read and written whole, as vectors; the lanes of any other index gather and
+// scatter. The rows are found from the indices alone, not from which lanes decode the bin
+// (that would put the search on the chain from bin to bin), and once per integer: its
+// bins are at fixed offsets from its first word.
 struct Rows {
   __m512i index;
   std::uint32_t row[4];  // smallest, largest, then the same among the other lanes

@@ -14,30 +14,13 @@
 #include "codec/stream_format.h"
 #include "codec/wire.h"
 #include "core/error.h"
+#include "fuzz_codebook.h"
 #include "patterns/codebook.h"
 
 namespace {
 
 const fapx::Codebook& fuzz_codebook() {
-  static const fapx::Codebook codebook = [] {
-    fapx::Codebook c;
-    c.description = "fuzz lanes";
-    fapx::PatternRegion lips;
-    lips.name = "lips";
-    lips.faps = {4, 5, 8, 51};
-    lips.patterns = {fapx::MotionPattern{0, {1, -0.5, 0.8, 1.2}, -100, 100, 10},
-                     fapx::MotionPattern{0, {1, 1, 0.25, -3}, -100, 100, 5},
-                     fapx::MotionPattern{1, {2, 1, 0, 0}, -100, 100, 1}};
-    lips.transitions = {{5, 1, 1}, {1, 5, 1}, {1, 1, 5}};
-    fapx::PatternRegion brow;
-    brow.name = "brow";
-    brow.faps = {31, 32};
-    brow.patterns = {fapx::MotionPattern{0, {1, 1}, -10, 10, 3},
-                     fapx::MotionPattern{1, {1e9, 1}, -10, 10, 3}};
-    brow.transitions = {{3, 1}, {1, 3}};
-    c.regions = {lips, brow};
-    return c;
-  }();
+  static const fapx::Codebook codebook = fapx::fuzzing::make_fuzz_codebook(true);
   return codebook;
 }
 
@@ -55,14 +38,14 @@ Delivered decode(std::span<const std::uint8_t> stream, bool element_stats) {
   options.external = &fuzz_codebook();
   options.element_stats = element_stats;
   try {
-    fapx::StreamDecoder decoder("fuzz", options,
-                                [&](const fapx::FapFrame& frame, long number, std::uint64_t,
-                                    const fapx::FrameInfo& info) {
-                                  out.frames.push_back(frame);
-                                  out.numbers.push_back(number);
-                                  out.bits.push_back(info.bits);
-                                  out.patterns.push_back(info.pattern_index);
-                                });
+    fapx::StreamDecoder decoder(
+        "fuzz", options,
+        [&](const fapx::FapFrame& frame, long number, std::uint64_t, const fapx::FrameInfo& info) {
+          out.frames.push_back(frame);
+          out.numbers.push_back(number);
+          out.bits.push_back(info.bits);
+          out.patterns.push_back(info.pattern_index);
+        });
     decoder.feed(stream);
     decoder.finish();
     out.warnings = decoder.warnings();

@@ -14,29 +14,13 @@
 #include "codec/stream_format.h"
 #include "codec/wire.h"
 #include "core/error.h"
+#include "fuzz_codebook.h"
 #include "patterns/codebook.h"
 
 namespace {
 
 const fapx::Codebook& fuzz_codebook() {
-  static const fapx::Codebook codebook = [] {
-    fapx::Codebook c;
-    c.description = "fuzz";
-    fapx::PatternRegion lips;
-    lips.name = "lips";
-    lips.faps = {4, 5, 8, 51};
-    lips.patterns = {fapx::MotionPattern{0, {1, -0.5, 0.8, 1.2}, -100, 100, 10},
-                     fapx::MotionPattern{0, {1, 1, 0.25, -3}, -100, 100, 5},
-                     fapx::MotionPattern{1, {2, 1, 0, 0}, -100, 100, 1}};
-    lips.transitions = {{5, 1, 1}, {1, 5, 1}, {1, 1, 5}};
-    fapx::PatternRegion brow;
-    brow.name = "brow";
-    brow.faps = {31, 32};
-    brow.patterns = {fapx::MotionPattern{0, {1, 1}, -10, 10, 3}};
-    brow.transitions = {{3}};
-    c.regions = {lips, brow};
-    return c;
-  }();
+  static const fapx::Codebook codebook = fapx::fuzzing::make_fuzz_codebook(false);
   return codebook;
 }
 
