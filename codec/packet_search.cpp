@@ -119,6 +119,7 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
   }
   if (kept_.size() < beam_) kept_.resize(beam_);
   if (kept_key_.size() < beam_) kept_key_.resize(beam_);
+  if (beam_ > 8 && ranked_.size() < beam_) ranked_.resize(beam_);
   if (path_predicted_.size() < beam_) path_predicted_.resize(beam_);
   for (std::size_t t = 0; t < frames_; ++t) {
     const FrameRecord& f = frame_[t];
@@ -211,8 +212,9 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
                  : int_cost_q8(models.rep_delta, delta);
     };
 
-    // The cheapest candidates, one per (pattern, rep, velocity) state, kept_[0, kept) in
-    // order of (price, number): the first found among equal prices first. Candidates are numbered
+    // The cheapest candidates, one per (pattern, rep, velocity) state, in slots kept_[0, kept)
+    // that do not move, ranked in order of (price, number): the first found among equal prices
+    // first. Candidates are numbered
     // in the order of a plain loop over paths, patterns and reps (order = path x 32 + pattern slot
     // x 8 + rep slot); the kept set is then the same whatever order the candidates are priced in,
     // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
@@ -222,6 +224,12 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
       kept_[q].cost = std::numeric_limits<double>::infinity();  // unused: after any candidate
       kept_[q].order = UINT32_MAX;
     }
+    // The ranks (beam <= 8: the slot of rank i in byte i, else ranked_[i]).
+    std::uint64_t ranked = 0;
+    auto rank_slot = [&](std::size_t i) FAPX_INLINE {
+      return beam_ <= 8 ? static_cast<std::size_t>((ranked >> (8 * i)) & 0xFF)
+                        : static_cast<std::size_t>(ranked_[i]);
+    };
     auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
       return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
     };
@@ -264,29 +272,43 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
         for (std::size_t q = 0; q < kept && match == kept; ++q)
           if (same_state(kept_[q], next)) match = q;
       }
-      std::size_t end = match;  // the slot freed: the replaced entry's, or the last
+      // The slot it takes (the replaced entry's, a new one, or the dropped worst's) and the
+      // rank freed there.
+      std::size_t slot = match;
+      std::size_t end = 0;
       if (match < kept) {
         if (!before(next.cost, next.order, kept_[match])) return;
+        for (std::size_t q = 0; q < beam_; ++q)
+          end += bit(before(kept_[q].cost, kept_[q].order, kept_[match]) != 0);
       } else if (kept < beam_) {
+        slot = kept;
         end = kept++;
       } else {
         end = kept - 1;
+        slot = rank_slot(end);
       }
-      // Its place: after every kept entry that comes before it (counted, not searched). The
-      // count may run over the whole beam: the entries from end on come after it (the
+      // Its rank: after every kept entry that comes before it (counted, not searched). The
+      // count may run over the whole beam: the entries ranked from end on come after it (the
       // replaced or dropped one, those after it, and unused ones priced +inf).
       std::size_t at = 0;
       for (std::size_t q = 0; q < beam_; ++q)
         at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
-      for (std::size_t q = end; q > at; --q) {
-        kept_[q] = kept_[q - 1];
-        kept_key_[q] = kept_key_[q - 1];
+      // The ranks at..end-1 move up by one, without a branch (beam <= 8: a byte each).
+      if (beam_ <= 8) {
+        const auto upto = [](std::size_t e) { return ~std::uint64_t{0} >> (8 * (7 - e)); };
+        ranked = (ranked & ~(upto(end) & ~(at == 0 ? 0 : upto(at - 1)))) |
+                 ((ranked << 8) & upto(end) & ~upto(at)) |
+                 (static_cast<std::uint64_t>(slot) << (8 * at));
+      } else {
+        for (std::size_t q = end; q > at; --q) ranked_[q] = ranked_[q - 1];
+        ranked_[at] = static_cast<std::uint32_t>(slot);
       }
-      kept_[at] = next;
-      kept_key_[at] = key;
+      kept_[slot] = next;
+      kept_key_[slot] = key;
       if (kept == beam_) {
-        worst_cost = kept_[kept - 1].cost;
-        worst_order = kept_[kept - 1].order;
+        const Kept& worst = kept_[rank_slot(kept - 1)];
+        worst_cost = worst.cost;
+        worst_order = worst.order;
       }
     };
     // Path h of the previous frame continued with (pattern, rep): its velocity state.
@@ -416,7 +438,7 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     std::vector<Path>& next_paths = paths_[layer];
     next_paths.resize(kept);
     for (std::size_t q = 0; q < kept; ++q) {
-      const Kept& e = kept_[q];
+      const Kept& e = kept_[rank_slot(q)];
       const Path& path = from[e.parent];
       Path& next = next_paths[q];
       next = path;

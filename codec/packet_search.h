@@ -88,6 +88,7 @@ class PacketSearch {
   std::vector<std::uint8_t> target_valid_;
   std::vector<Kept> kept_;
   std::vector<std::uint64_t> kept_key_;       // a hash of each kept candidate's state
+  std::vector<std::uint32_t> ranked_;         // beams over 8: the slot of each rank
   std::vector<std::int64_t> path_predicted_;  // per path of the previous frame
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;

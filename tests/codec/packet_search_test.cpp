@@ -351,7 +351,8 @@ TEST(PacketSearch, ChoosesAsThePlainSearchOnGeneratedTracks) {
     so.seed = seed;
     so.noise = seed * 3.0;
     const Track track = testing::synth_track(so);
-    for (std::size_t beam : {std::size_t{1}, std::size_t{3}, std::size_t{8}})
+    // 12: beams over 8 rank their paths another way (PacketSearch::ranked_).
+    for (std::size_t beam : {std::size_t{1}, std::size_t{3}, std::size_t{8}, std::size_t{12}})
       expect_same_as_reference(track, codebook, 25, beam,
                                "seed " + std::to_string(seed) + " beam " + std::to_string(beam));
   }
