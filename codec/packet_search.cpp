@@ -146,6 +146,8 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     const bool all_faps = count == region.faps.size();
     const double* ratios = all_faps ? full_ratio_[k].data() : gathered_ratio_.data();
     std::array<int, 3> top{-1, -1, -1};
+    std::array<double, 3> top_error{};  // theirs (+inf for none)
+    top_error.fill(std::numeric_limits<double>::infinity());
     for (std::size_t p = 0; p < patterns; ++p) {
       const double* ratio = &ratios[p * count];
       double a = 0;
@@ -170,12 +172,18 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
       num[p] = a;
       const double b = den[p];
       error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
+      // Carried through the slots, swapped into one that is empty or of more error (the
+      // one displaced carried on), without a branch.
       int candidate = static_cast<int>(p);
-      for (int& slot : top) {
-        if (slot < 0 ||
-            error[static_cast<std::size_t>(candidate)] < error[static_cast<std::size_t>(slot)])
-          std::swap(slot, candidate);
-        if (candidate < 0) break;
+      double candidate_error = error[p];
+      for (std::size_t i = 0; i < 3; ++i) {
+        const bool swap = top[i] < 0 || candidate_error < top_error[i];
+        const int held = top[i];
+        const double held_error = top_error[i];
+        top[i] = swap ? candidate : held;
+        top_error[i] = swap ? candidate_error : held_error;
+        candidate = swap ? held : candidate;
+        candidate_error = swap ? held_error : candidate_error;
       }
     }
     // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
@@ -296,7 +304,7 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
       // The ranks at..end-1 move up by one, without a branch (beam <= 8: a byte each).
       if (beam_ <= 8) {
         const auto upto = [](std::size_t e) { return ~std::uint64_t{0} >> (8 * (7 - e)); };
-        ranked = (ranked & ~(upto(end) & ~(at == 0 ? 0 : upto(at - 1)))) |
+        ranked = (ranked & ~(upto(end) & ~(upto(at) >> 8))) |
                  ((ranked << 8) & upto(end) & ~upto(at)) |
                  (static_cast<std::uint64_t>(slot) << (8 * at));
       } else {
@@ -305,11 +313,11 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
       }
       kept_[slot] = next;
       kept_key_[slot] = key;
-      if (kept == beam_) {
-        const Kept& worst = kept_[rank_slot(kept - 1)];
-        worst_cost = worst.cost;
-        worst_order = worst.order;
-      }
+      // The worst of a full beam (else +inf), without a branch.
+      const Kept& last = kept_[rank_slot(kept - 1)];
+      const bool full = kept == beam_;
+      worst_cost = full ? last.cost : std::numeric_limits<double>::infinity();
+      worst_order = full ? last.order : UINT32_MAX;
     };
     // Path h of the previous frame continued with (pattern, rep): its velocity state.
     auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
