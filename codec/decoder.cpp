@@ -77,6 +77,9 @@ struct StreamDecoder::Impl {
   // tally), and on processors with AVX-512.
   std::unique_ptr<codec::PacketLanes> lanes;
   std::array<std::uint64_t, codec::PacketLanes::kLanes> lane_offsets{};  // stream offsets
+  // Their framing, already parsed and checked (the views point into buf, which is not
+  // moved while a batch is pending: process() drops the batch before it compacts buf).
+  std::array<codec::PacketParse, codec::PacketLanes::kLanes> lane_parses{};
   std::size_t lane_next = 0;
   std::size_t lane_count = 0;
   // Fewer packets than this at hand are decoded one by one: a batch costs about the same
@@ -189,6 +192,7 @@ struct StreamDecoder::Impl {
       batch[n] = codec::LanePacket{parsed.packet.payload,
                                    static_cast<std::int64_t>(parsed.packet.first_frame)};
       lane_offsets[n] = base + p;
+      lane_parses[n] = parsed;
       ++n;
       p += parsed.packet.size;
     }
@@ -368,8 +372,11 @@ struct StreamDecoder::Impl {
 
   void try_packet() {
     const std::uint64_t at_offset = offset();
-    auto parsed =
-        codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos), header.intra_period);
+    // A packet of the pending batch was parsed (and its CRC checked) when the batch was made.
+    const bool batched = lane_next < lane_count && lane_offsets[lane_next] == at_offset;
+    auto parsed = batched ? lane_parses[lane_next]
+                          : codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(pos),
+                                                header.intra_period);
     if (parsed.status == codec::ParseStatus::kNeedMore) {
       if (!finishing) throw NeedMore{};
       note_damage(at_offset, "packet truncated at the end of the stream");
@@ -425,7 +432,8 @@ struct StreamDecoder::Impl {
       }
     } catch (const NeedMore&) {
     }
-    // Keep the buffer small on long streams.
+    // Keep the buffer small on long streams (a pending batch's views point into it).
+    lane_next = lane_count = 0;
     if (pos > (1u << 16) && pos > buf.size() / 2) {
       buf.erase(buf.begin(), buf.begin() + static_cast<long>(pos));
       base += pos;
