@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "codec/model_priors.h"
@@ -249,6 +250,21 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
   for (const std::size_t i : params.plain) params.is_plain[i] = 1;
   for (std::size_t i = 0; i < kFapCount; ++i)
     params.slot[i] = static_cast<std::uint8_t>(params.region_of[i] + 1);
+  params.lane_group.fill(static_cast<std::int64_t>(params.regions.size()));
+  for (std::size_t k = 0; k < params.regions.size(); ++k)
+    for (const std::uint8_t i : params.regions[k].index)
+      params.lane_group[i] = static_cast<std::int64_t>(k);
+  for (std::size_t c = 0; c < kLaneChunks; ++c) {
+    for (std::size_t k = 0; k < params.regions.size(); ++k) {
+      LanePair pair;
+      pair.region = static_cast<std::uint8_t>(k);
+      const RegionTable& region = params.regions[k];
+      for (const std::uint8_t i : region.index)
+        if (i / 8 == c) pair.lanes |= static_cast<std::uint8_t>(1u << (i % 8));
+      if (pair.lanes) params.lane_pairs.push_back(pair);
+    }
+    params.lane_chunk_end[c] = static_cast<std::uint16_t>(params.lane_pairs.size());
+  }
   return params;
 }
 
@@ -297,6 +313,15 @@ inline void track_error(std::uint64_t& sum, std::int64_t error) {
 }  // namespace
 
 namespace {
+
+// The mask as two words: FAPs 1..64, 65..68.
+void mask_words(const std::bitset<kFapCount>& mask, std::array<std::uint64_t, 2>& out) {
+  static_assert(kFapCount > 64 && kFapCount <= 128);
+  out[0] = (mask & std::bitset<kFapCount>(~std::uint64_t{0})).to_ullong();
+  out[1] = (mask >> 64).to_ullong();
+}
+
+// reconstruct_levels() region by region (the portable and AVX2 builds).
 
 // A region whose FAPs are all masked (for mode temporal: masked in the previous frame too)
 // and whose products ratio x R and ratio x (R - R') are known to be in range: one loop
@@ -357,14 +382,12 @@ bool predict_region_general(const RegionTable& region, const PatternTable& patte
   return !bad;
 }
 
-}  // namespace
-
 // Damage is collected in a flag and checked once per region: the checks never fire on a
 // good stream, and the per-FAP work stays free of early exits. The common case (a region
 // fully masked, values far from the limits) takes a loop specialised for its mode.
-bool reconstruct_levels(const CodingParams& params, const CodingState& state,
-                        const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
-                        std::array<std::int64_t, kFapCount>& motion) {
+bool reconstruct_by_region(const CodingParams& params, const CodingState& state,
+                           const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
+                           std::array<std::int64_t, kFapCount>& motion) {
   const std::bitset<kFapCount> unmasked = ~frame.mask;
   const std::bitset<kFapCount> unmasked_before = ~state.prev_mask;
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
@@ -411,41 +434,75 @@ bool reconstruct_levels(const CodingParams& params, const CodingState& state,
   return !bad;
 }
 
+#if FAPX_LANE_KERNELS
+
+// The AVX-512 kernels work on chunks of 8 FAP indices (8c .. 8c + 7), one lane per FAP.
+
+// The frame's mask bits of chunk c (FAP indices 8c..8c+7), FAPs 1 and 2 left out.
+inline unsigned chunk_mask_bits(const std::array<std::uint64_t, 2>& mask, std::size_t c) {
+  const std::uint64_t bits = c == 0  ? mask[0] & ~std::uint64_t{3}
+                             : c < 8 ? (mask[0] >> (8 * c)) | (mask[1] << (64 - 8 * c))
+                                     : mask[1];
+  return static_cast<unsigned>(bits & 0xff);
+}
+
+// The lanes of chunk c inside the 68 FAPs (loads and stores are masked to them).
+inline constexpr unsigned chunk_lanes(std::size_t c) {
+  return c == kLaneChunks - 1 ? (1u << (kFapCount - 8 * (kLaneChunks - 1))) - 1 : 0xff;
+}
+
+#endif  // FAPX_LANE_KERNELS
+
+}  // namespace
+
 namespace {
 
 // The per-FAP part of advance_state(), written without branches over plain arrays so that
-// it vectorises (spec "Velocity", contexts 6.3). Integers only: every version computes the
+// it vectorises (spec "Velocity", contexts 6.3). Integers only: every build computes the
 // same values. The error sums stay below 2^23 (E <= 4 x 2^20), so they compare as signed.
-// Built for AVX2 and plain x86-64 (codec/vector_clones.h).
 
 inline std::int64_t decayed(std::int64_t sum, std::int64_t error) {
   const std::int64_t magnitude = error < 0 ? -error : error;
   return sum - (sum >> 2) + (magnitude < (1 << 20) ? magnitude : (1 << 20));
 }
 
+// The mask's bits from FAP index i up (0 < i < 68).
+inline std::uint64_t mask_bits_from(std::uint64_t low, std::uint64_t high, std::size_t i) {
+  return i >= 64 ? high >> (i - 64) : (low >> i) | (high << (64 - i));
+}
+
 struct FapInputs {
   const std::int64_t* level;
   const std::int64_t* motion;
   const std::int64_t* coded;
-  const std::int64_t* present;   // 1: masked in this frame
   const std::int64_t* plain;     // 1: plain FAP, 0: region FAP
-  const std::int64_t* residual;  // 1: region FAP whose region has a residual this frame
+  const std::int64_t* group;     // CodingParams::lane_group
+  const std::int64_t* residual;  // per group: 1 when the region has a residual this frame
+  std::uint64_t mask_low;        // the frame's mask, FAPs 1..64
+  std::uint64_t mask_high;       // FAPs 65..68
   std::int64_t inter;            // 1 when this is not the packet's first frame
-  std::int64_t* context;         // out: the FAP's context c for the next frame
 };
 
-FAPX_AVX2_CLONES
-void advance_faps(CodingState& __restrict state, const FapInputs& in) {
+[[gnu::always_inline]] inline void mask_lanes_body(std::uint64_t low, std::uint64_t high,
+                                                   std::int64_t* __restrict out) {
+  for (std::size_t i = 0; i < 64; ++i) out[i] = static_cast<std::int64_t>((low >> i) & 1);
+  for (std::size_t i = 64; i < kFapCount; ++i)
+    out[i] = static_cast<std::int64_t>((high >> (i - 64)) & 1);
+}
+
+void advance_faps_portable(const CodingParams&, CodingState& __restrict state,
+                           const FapInputs& in) {
+  std::array<std::int64_t, kFapCount> present_lanes;
+  mask_lanes_body(in.mask_low, in.mask_high, present_lanes.data());
   const std::int64_t* __restrict level = in.level;
   const std::int64_t* __restrict motion = in.motion;
   const std::int64_t* __restrict coded = in.coded;
-  const std::int64_t* __restrict present = in.present;
+  const std::int64_t* __restrict present = present_lanes.data();
   const std::int64_t* __restrict plain = in.plain;
+  const std::int64_t* __restrict group = in.group;
   const std::int64_t* __restrict residual = in.residual;
   const std::int64_t inter = in.inter;
-  std::int64_t* __restrict context_out = in.context;
-  // Flags are 0 or 1; -flag is the mask of a select (a ternary here would be control flow
-  // to the vectoriser).
+  // Flags are 0 or 1; -flag is the mask of a select.
   auto select = [](std::int64_t flag, std::int64_t a, std::int64_t b) {
     return b ^ ((a ^ b) & -flag);
   };
@@ -472,22 +529,205 @@ void advance_faps(CodingState& __restrict state, const FapInputs& in) {
     state.prev_level[i] = select(here, value, previous);
     state.prev_present[i] = here;
     // Context c: |coded| capped at 2 after a region with residual, 0 after one without; for
-    // plain FAPs the same after an inter delta, 1 after an intra value.
+    // plain FAPs the same after an inter delta, 1 after an intra value. Kept where the FAP
+    // is masked.
     const std::int64_t residual_value = coded[i];
     const std::int64_t magnitude = residual_value < 0 ? -residual_value : residual_value;
     const std::int64_t capped = magnitude < kPlainContexts - 1 ? magnitude : kPlainContexts - 1;
     const std::int64_t is_plain = plain[i];
-    const std::int64_t keep_capped = select(is_plain, both, residual[i]);
-    context_out[i] = select(keep_capped, capped, is_plain);
+    const std::int64_t keep_capped = select(is_plain, both, residual[group[i]]);
+    const std::int64_t context = select(keep_capped, capped, is_plain);
+    state.prev_delta_ctx[i] =
+        static_cast<std::uint8_t>(select(here, context, state.prev_delta_ctx[i]));
   }
 }
 
-}  // namespace
+#if FAPX_LANE_KERNELS
 
-FAPX_AVX2_CLONES
-void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
-                    const std::array<std::int64_t, kFapCount>& present,
-                    const std::array<double, kFapCount>& step, std::array<double, kFapCount>& out) {
+FAPX_TARGET_AVX2 inline __m256i load_4(const void* p) {
+  return _mm256_loadu_si256(static_cast<const __m256i*>(p));
+}
+FAPX_TARGET_AVX2 inline __m256i select_4(__m256i flag, __m256i a, __m256i b) {
+  return _mm256_blendv_epi8(b, a, flag);
+}
+FAPX_TARGET_AVX2 inline __m256i abs_4(__m256i v) {
+  const __m256i negative = _mm256_cmpgt_epi64(_mm256_setzero_si256(), v);
+  return _mm256_sub_epi64(_mm256_xor_si256(v, negative), negative);
+}
+FAPX_TARGET_AVX2 inline __m256i min_4(__m256i a, __m256i b) {
+  return _mm256_blendv_epi8(a, b, _mm256_cmpgt_epi64(a, b));
+}
+// decayed() of 4 lanes.
+FAPX_TARGET_AVX2 inline __m256i decayed_4(__m256i sum, __m256i error) {
+  return _mm256_add_epi64(_mm256_sub_epi64(sum, _mm256_srli_epi64(sum, 2)),
+                          min_4(abs_4(error), _mm256_set1_epi64x(1 << 20)));
+}
+// The low byte of each of 4 lanes, packed into 4 bytes (values 0..2 or 0 / -1).
+FAPX_TARGET_AVX2 inline std::uint32_t low_bytes_4(__m256i v) {
+  const __m128i dwords = _mm256_castsi256_si128(
+      _mm256_permutevar8x32_epi32(v, _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6)));
+  const __m128i words = _mm_packs_epi32(dwords, dwords);
+  return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_packs_epi16(words, words)));
+}
+
+// advance_faps_portable() of lanes i..i+3, storing the lanes of `store` (-1) only: the
+// state is updated in place, so no lane may be done twice.
+FAPX_TARGET_AVX2 inline void advance_4_avx2(CodingState& state, const FapInputs& in, std::size_t i,
+                                            __m256i store) {
+  const __m256i zero = _mm256_setzero_si256();
+  const std::uint64_t bits = mask_bits_from(in.mask_low, in.mask_high, i) & 0xf;
+  const __m256i lane_bit = _mm256_setr_epi64x(1, 2, 4, 8);
+  const __m256i here = _mm256_cmpeq_epi64(
+      _mm256_and_si256(_mm256_set1_epi64x(static_cast<std::int64_t>(bits)), lane_bit), lane_bit);
+  const __m256i was_present = _mm256_cmpgt_epi64(load_4(state.prev_present.data() + i), zero);
+  const __m256i both =
+      _mm256_and_si256(_mm256_and_si256(here, was_present), _mm256_set1_epi64x(-in.inter));
+  const __m256i had = _mm256_cmpgt_epi64(load_4(state.have_change.data() + i), zero);
+  const __m256i previous = load_4(state.prev_level.data() + i);
+  const __m256i value = load_4(in.level + i);
+  const __m256i change = _mm256_sub_epi64(_mm256_sub_epi64(value, previous), load_4(in.motion + i));
+  const __m256i hold = load_4(state.err_hold.data() + i);
+  const __m256i held_velocity = load_4(state.err_velocity.data() + i);
+  const __m256i last = load_4(state.last_change.data() + i);
+  const __m256i new_hold = decayed_4(hold, change);
+  const __m256i new_velocity =
+      select_4(had, decayed_4(held_velocity, _mm256_sub_epi64(change, last)), held_velocity);
+  auto* const err_hold = reinterpret_cast<long long*>(state.err_hold.data() + i);
+  auto* const err_velocity = reinterpret_cast<long long*>(state.err_velocity.data() + i);
+  auto* const last_change = reinterpret_cast<long long*>(state.last_change.data() + i);
+  auto* const next_velocity = reinterpret_cast<long long*>(state.next_velocity.data() + i);
+  auto* const have_change = reinterpret_cast<long long*>(state.have_change.data() + i);
+  auto* const prev_level = reinterpret_cast<long long*>(state.prev_level.data() + i);
+  auto* const prev_present = reinterpret_cast<long long*>(state.prev_present.data() + i);
+  _mm256_maskstore_epi64(err_hold, store, select_4(both, new_hold, hold));
+  _mm256_maskstore_epi64(err_velocity, store, select_4(both, new_velocity, held_velocity));
+  _mm256_maskstore_epi64(last_change, store, select_4(both, change, last));
+  const __m256i use_velocity = _mm256_and_si256(both, _mm256_cmpgt_epi64(new_hold, new_velocity));
+  _mm256_maskstore_epi64(next_velocity, store, _mm256_and_si256(change, use_velocity));
+  const __m256i one = _mm256_set1_epi64x(1);
+  _mm256_maskstore_epi64(have_change, store, _mm256_and_si256(both, one));
+  _mm256_maskstore_epi64(prev_level, store, select_4(here, value, previous));
+  _mm256_maskstore_epi64(prev_present, store, _mm256_and_si256(here, one));
+  const __m256i capped = min_4(abs_4(load_4(in.coded + i)), _mm256_set1_epi64x(kPlainContexts - 1));
+  const __m256i plain_lanes = load_4(in.plain + i);
+  const __m256i is_plain = _mm256_cmpgt_epi64(plain_lanes, zero);
+  const __m256i residual =
+      _mm256_cmpgt_epi64(_mm256_i64gather_epi64(reinterpret_cast<const long long*>(in.residual),
+                                                load_4(in.group + i), 8),
+                         zero);
+  const __m256i keep_capped = select_4(is_plain, both, residual);
+  const __m256i context = select_4(keep_capped, capped, plain_lanes);
+  const std::uint32_t change_bytes = low_bytes_4(_mm256_and_si256(here, store));
+  std::uint32_t old = 0;
+  std::memcpy(&old, state.prev_delta_ctx.data() + i, 4);
+  const std::uint32_t updated = old ^ ((old ^ low_bytes_4(context)) & change_bytes);
+  std::memcpy(state.prev_delta_ctx.data() + i, &updated, 4);
+}
+
+// Lanes 2..65 in 16 vectors, then 64..67 storing 66 and 67.
+FAPX_TARGET_AVX2 void advance_faps_avx2(const CodingParams&, CodingState& state,
+                                        const FapInputs& in) {
+  static_assert(kFapCount == 68);
+  const __m256i all = _mm256_set1_epi64x(-1);
+  for (std::size_t i = 2; i < 66; i += 4) advance_4_avx2(state, in, i, all);
+  advance_4_avx2(state, in, 64, _mm256_setr_epi64x(0, 0, -1, -1));
+}
+
+// The zero-masked forms with every lane on: GCC 12's plain forms read an undefined source.
+FAPX_TARGET_AVX512 inline __m512i maskz_abs_8(__m512i v) { return _mm512_maskz_abs_epi64(0xff, v); }
+FAPX_TARGET_AVX512 inline __m512i maskz_min_8(__m512i a, __m512i b) {
+  return _mm512_maskz_min_epi64(0xff, a, b);
+}
+// decayed() of 8 lanes.
+FAPX_TARGET_AVX512 inline __m512i decayed_8(__m512i sum, __m512i error) {
+  return _mm512_add_epi64(_mm512_sub_epi64(sum, _mm512_maskz_srli_epi64(0xff, sum, 2)),
+                          maskz_min_8(maskz_abs_8(error), _mm512_set1_epi64(1 << 20)));
+}
+
+// advance_faps_portable() of chunk c (FAP indices 8c..8c+7); residual: the lanes whose
+// region has a residual this frame.
+template <bool Full>
+FAPX_TARGET_AVX512 inline void advance_chunk_avx512(CodingState& state, const FapInputs& in,
+                                                    std::size_t c, unsigned residual) {
+  const std::size_t i = 8 * c;
+  const auto valid = static_cast<__mmask8>(Full ? 0xff : chunk_lanes(c));
+  auto load_8 = [valid](const auto* p) FAPX_TARGET_AVX512 {
+    return Full ? _mm512_loadu_si512(p) : _mm512_maskz_loadu_epi64(valid, p);
+  };
+  auto store_8 = [valid](auto* p, __m512i v) FAPX_TARGET_AVX512 {
+    if constexpr (Full) {
+      _mm512_storeu_si512(p, v);
+    } else {
+      _mm512_mask_storeu_epi64(p, valid, v);
+    }
+  };
+  const __m512i ones = _mm512_set1_epi64(-1);
+  const auto here = static_cast<__mmask8>(chunk_mask_bits({in.mask_low, in.mask_high}, c));
+  const auto both = static_cast<__mmask8>(
+      here & _mm512_test_epi64_mask(load_8(state.prev_present.data() + i), ones) &
+      (in.inter ? 0xff : 0));
+  const __mmask8 had = _mm512_test_epi64_mask(load_8(state.have_change.data() + i), ones);
+  const __m512i previous = load_8(state.prev_level.data() + i);
+  const __m512i value = load_8(in.level + i);
+  const __m512i change = _mm512_sub_epi64(_mm512_sub_epi64(value, previous), load_8(in.motion + i));
+  const __m512i hold = load_8(state.err_hold.data() + i);
+  const __m512i held_velocity = load_8(state.err_velocity.data() + i);
+  const __m512i last = load_8(state.last_change.data() + i);
+  const __m512i new_hold = decayed_8(hold, change);
+  const __m512i new_velocity = _mm512_mask_blend_epi64(
+      had, held_velocity, decayed_8(held_velocity, _mm512_sub_epi64(change, last)));
+  store_8(state.err_hold.data() + i, _mm512_mask_blend_epi64(both, hold, new_hold));
+  store_8(state.err_velocity.data() + i,
+          _mm512_mask_blend_epi64(both, held_velocity, new_velocity));
+  store_8(state.last_change.data() + i, _mm512_mask_blend_epi64(both, last, change));
+  const auto use_velocity =
+      static_cast<__mmask8>(both & _mm512_cmplt_epi64_mask(new_velocity, new_hold));
+  store_8(state.next_velocity.data() + i, _mm512_maskz_mov_epi64(use_velocity, change));
+  const __m512i one = _mm512_set1_epi64(1);
+  store_8(state.have_change.data() + i, _mm512_maskz_mov_epi64(both, one));
+  store_8(state.prev_level.data() + i, _mm512_mask_blend_epi64(here, previous, value));
+  store_8(state.prev_present.data() + i, _mm512_maskz_mov_epi64(here, one));
+  const __m512i capped =
+      maskz_min_8(maskz_abs_8(load_8(in.coded + i)), _mm512_set1_epi64(kPlainContexts - 1));
+  const __m512i plain_lanes = load_8(in.plain + i);
+  const __mmask8 is_plain = _mm512_test_epi64_mask(plain_lanes, ones);
+  const auto keep_capped = static_cast<__mmask8>((is_plain & both) | (~is_plain & residual));
+  const __m512i context = _mm512_mask_blend_epi64(keep_capped, plain_lanes, capped);
+  const __m128i bytes = _mm512_maskz_cvtepi64_epi8(0xff, context);
+  if constexpr (Full) {  // blended and stored whole: a masked store is slow here
+    const __m128i old =
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(state.prev_delta_ctx.data() + i));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(state.prev_delta_ctx.data() + i),
+                     _mm_mask_mov_epi8(old, static_cast<__mmask16>(here), bytes));
+  } else {
+    _mm_mask_storeu_epi8(state.prev_delta_ctx.data() + i, static_cast<__mmask16>(here), bytes);
+  }
+}
+
+// The chunks in turn; the regions' residual lanes from CodingParams::lane_pairs.
+FAPX_TARGET_AVX512 void advance_faps_avx512(const CodingParams& params, CodingState& state,
+                                            const FapInputs& in) {
+  const LanePair* pair = params.lane_pairs.data();
+  for (std::size_t c = 0; c < kLaneChunks; ++c) {
+    unsigned residual = 0;
+    for (const LanePair* end = params.lane_pairs.data() + params.lane_chunk_end[c]; pair < end;
+         ++pair)
+      residual |= pair->lanes & (0u - static_cast<unsigned>(in.residual[pair->region]));
+    if (chunk_lanes(c) == 0xff) {
+      advance_chunk_avx512<true>(state, in, c, residual);
+    } else {
+      advance_chunk_avx512<false>(state, in, c, residual);
+    }
+  }
+}
+
+#endif  // FAPX_LANE_KERNELS
+
+// out[i] = level[i] x step[i] where present, else +0.
+[[gnu::always_inline]] inline void levels_to_fapu_body(const std::int64_t* __restrict level,
+                                                       const std::int64_t* __restrict present,
+                                                       const double* __restrict step,
+                                                       double* __restrict out) {
   // |level| <= 2^40 (reconstruct_levels checked it): level + 1.5 x 2^52 as the bits of a
   // binary64 is exactly level + 1.5 x 2^52, so subtracting that gives double(level) exactly,
   // with integer and double vector instructions (x86 has no int64-to-double vector before
@@ -501,55 +741,161 @@ void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
   }
 }
 
-FAPX_AVX2_CLONES
+// Every kernel of this file in one build.
+struct LaneKernelSet {
+  void (*advance)(const CodingParams&, CodingState&, const FapInputs&);
+  void (*to_fapu)(const std::int64_t*, const std::int64_t*, const double*, double*);
+  void (*mask)(std::uint64_t, std::uint64_t, std::int64_t*);
+};
+
+void levels_to_fapu_portable(const std::int64_t* level, const std::int64_t* present,
+                             const double* step, double* out) {
+  levels_to_fapu_body(level, present, step, out);
+}
+void mask_lanes_portable(std::uint64_t low, std::uint64_t high, std::int64_t* out) {
+  mask_lanes_body(low, high, out);
+}
+constexpr LaneKernelSet kPortableKernels{advance_faps_portable, levels_to_fapu_portable,
+                                         mask_lanes_portable};
+
+#if FAPX_LANE_KERNELS
+FAPX_TARGET_AVX2 void levels_to_fapu_avx2(const std::int64_t* level, const std::int64_t* present,
+                                          const double* step, double* out) {
+  levels_to_fapu_body(level, present, step, out);
+}
+FAPX_TARGET_AVX2 void mask_lanes_avx2(std::uint64_t low, std::uint64_t high, std::int64_t* out) {
+  mask_lanes_body(low, high, out);
+}
+FAPX_TARGET_AVX512 void levels_to_fapu_avx512(const std::int64_t* level,
+                                              const std::int64_t* present, const double* step,
+                                              double* out) {
+  levels_to_fapu_body(level, present, step, out);
+}
+FAPX_TARGET_AVX512 void mask_lanes_avx512(std::uint64_t low, std::uint64_t high,
+                                          std::int64_t* out) {
+  mask_lanes_body(low, high, out);
+}
+constexpr LaneKernelSet kAvx2Kernels{advance_faps_avx2, levels_to_fapu_avx2, mask_lanes_avx2};
+constexpr LaneKernelSet kAvx512Kernels{advance_faps_avx512, levels_to_fapu_avx512,
+                                       mask_lanes_avx512};
+#endif
+
+struct ActiveKernels {
+  LaneKernels which = LaneKernels::kPortable;
+  LaneKernelSet set = kPortableKernels;
+};
+// Constant-initialised to the portable build (correct before any dynamic initialiser has
+// run), then set once at load time to the best build the processor runs.
+constinit ActiveKernels g_kernels;
+
+LaneKernelSet kernel_set(LaneKernels which) {
+#if FAPX_LANE_KERNELS
+  if (which == LaneKernels::kAvx512) return kAvx512Kernels;
+  if (which == LaneKernels::kAvx2) return kAvx2Kernels;
+#endif
+  (void)which;
+  return kPortableKernels;
+}
+
+[[maybe_unused]] const bool g_kernels_picked = [] {
+  for (const LaneKernels which : {LaneKernels::kAvx512, LaneKernels::kAvx2})
+    if (use_lane_kernels(which)) return true;
+  return false;
+}();
+
+}  // namespace
+
+bool lane_kernels_supported(LaneKernels which) {
+#if FAPX_LANE_KERNELS
+  __builtin_cpu_init();
+  switch (which) {
+    case LaneKernels::kPortable:
+      return true;
+    case LaneKernels::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case LaneKernels::kAvx512:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512bw");
+  }
+  return false;
+#else
+  return which == LaneKernels::kPortable;
+#endif
+}
+
+bool use_lane_kernels(LaneKernels which) {
+  if (!lane_kernels_supported(which)) return false;
+  g_kernels.set = kernel_set(which);
+  g_kernels.which = which;
+  return true;
+}
+
+LaneKernels lane_kernels_in_use() { return g_kernels.which; }
+
+// Damage ends the frame at once only for a rep_level out of range (checked while the
+// regions' values are set); the lanes collect the rest in one verdict.
+bool reconstruct_levels(const CodingParams& params, const CodingState& state,
+                        const FrameSyntax& frame, std::array<std::int64_t, kFapCount>& level,
+                        std::array<std::int64_t, kFapCount>& motion) {
+  return reconstruct_by_region(params, state, frame, level, motion);
+}
+
+void levels_to_fapu(const std::array<std::int64_t, kFapCount>& level,
+                    const std::array<std::int64_t, kFapCount>& present,
+                    const std::array<double, kFapCount>& step, std::array<double, kFapCount>& out) {
+  g_kernels.set.to_fapu(level.data(), present.data(), step.data(), out.data());
+}
+
 void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFapCount>& out) {
-  static_assert(kFapCount > 64 && kFapCount <= 128);
-  const std::uint64_t low = (mask & std::bitset<kFapCount>(~std::uint64_t{0})).to_ullong();
-  const std::uint64_t high = (mask >> 64).to_ullong();
-  for (std::size_t i = 0; i < 64; ++i) out[i] = static_cast<std::int64_t>((low >> i) & 1);
-  for (std::size_t i = 64; i < kFapCount; ++i)
-    out[i] = static_cast<std::int64_t>((high >> (i - 64)) & 1);
+  std::array<std::uint64_t, 2> words{};
+  mask_words(mask, words);
+  g_kernels.set.mask(words[0], words[1], out.data());
 }
 
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion) {
   const bool intra = !state.have_prev;
-  // Per slot (0: plain FAPs, k + 1: region k): 1 when region k has a residual this frame.
-  std::array<std::uint8_t, wire::kMaxRegions + 1> residual_in_slot{};
-  for (std::size_t k = 0; k < params.regions.size(); ++k) {
+  // Per group (region k, then the plain FAPs): 1 when region k has a residual this frame.
+  std::array<std::int64_t, wire::kMaxRegions + 1> residual_in_group;
+  const std::size_t regions = params.regions.size();
+  // The state's per-region arrays through local pointers: no store below can move them,
+  // and the compiler need not reload them after each.
+  int* __restrict prev_pattern = state.prev_pattern.data();
+  std::int64_t* __restrict prev_rep = state.prev_rep.data();
+  int* __restrict prev_mode = state.prev_mode.data();
+  std::int64_t* __restrict last_change = state.rep_last_change.data();
+  char* __restrict have_change = state.rep_have_change.data();
+  std::uint64_t* __restrict err_hold = state.rep_err_hold.data();
+  std::uint64_t* __restrict err_velocity = state.rep_err_velocity.data();
+  std::int64_t* __restrict next_velocity = state.rep_next_velocity.data();
+  for (std::size_t k = 0; k < regions; ++k) {
     const RegionSyntax& rs = frame.region[k];
+    residual_in_group[k] = rs.active && rs.mode != wire::kResidualNone;
     if (!rs.active) continue;
-    if (!intra && state.prev_pattern[k] >= 0) {
-      const std::int64_t change = rs.rep - state.prev_rep[k];
-      track_error(state.rep_err_hold[k], change);
-      if (state.rep_have_change[k])
-        track_error(state.rep_err_velocity[k], change - state.rep_last_change[k]);
-      state.rep_last_change[k] = change;
-      state.rep_have_change[k] = 1;
+    if (!intra && prev_pattern[k] >= 0) {
+      const std::int64_t change = rs.rep - prev_rep[k];
+      track_error(err_hold[k], change);
+      if (have_change[k]) track_error(err_velocity[k], change - last_change[k]);
+      last_change[k] = change;
+      have_change[k] = 1;
     }
     // A mask, not a ternary (which the compiler makes a branch on the error sums).
-    const auto use = static_cast<std::int64_t>(state.rep_have_change[k] != 0) &
-                     static_cast<std::int64_t>(state.rep_err_velocity[k] < state.rep_err_hold[k]);
-    state.rep_next_velocity[k] = state.rep_last_change[k] & -use;
-    state.prev_pattern[k] = rs.pattern;
-    state.prev_rep[k] = rs.rep;
-    state.prev_mode[k] = rs.mode;
-    residual_in_slot[k + 1] = rs.mode != wire::kResidualNone;
+    const auto use = static_cast<std::int64_t>(have_change[k] != 0) &
+                     static_cast<std::int64_t>(err_velocity[k] < err_hold[k]);
+    next_velocity[k] = last_change[k] & -use;
+    prev_pattern[k] = rs.pattern;
+    prev_rep[k] = rs.rep;
+    prev_mode[k] = rs.mode;
   }
-  std::array<std::int64_t, kFapCount> residual;
-  for (std::size_t i = 0; i < kFapCount; ++i) residual[i] = residual_in_slot[params.slot[i]];
-  std::array<std::int64_t, kFapCount> present;
-  mask_lanes(frame.mask, present);
-  std::array<std::int64_t, kFapCount> context;
-  advance_faps(state,
-               FapInputs{level.data(), motion.data(), frame.coded.data(), present.data(),
-                         params.is_plain.data(), residual.data(), intra ? 0 : 1, context.data()});
-  for (std::size_t i = fap_index(kFirstLowLevelFap); i < kFapCount; ++i) {
-    const std::uint8_t old = state.prev_delta_ctx[i];
-    const auto now = static_cast<std::uint8_t>(context[i]);
-    state.prev_delta_ctx[i] = old ^ ((old ^ now) & static_cast<std::uint8_t>(-present[i]));
-  }
+  residual_in_group[regions] = 0;
+  std::array<std::uint64_t, 2> mask{};
+  mask_words(frame.mask, mask);
+  g_kernels.set.advance(params, state,
+                        FapInputs{level.data(), motion.data(), frame.coded.data(),
+                                  params.is_plain.data(), params.lane_group.data(),
+                                  residual_in_group.data(), mask[0], mask[1], intra ? 0 : 1});
   state.prev_mask = frame.mask;
   if (frame.mask[0]) state.prev_viseme = frame.viseme;
   if (frame.mask[1]) state.prev_expression = frame.expression;

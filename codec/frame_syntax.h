@@ -83,6 +83,13 @@ struct Models {
   std::array<std::array<IntModel, kPlainContexts>, kFapCount> plain_delta{};
 };
 
+inline constexpr std::size_t kLaneChunks = (kFapCount + 7) / 8;
+// The FAPs of one region inside one chunk of 8 FAP indices (8c .. 8c + 7).
+struct LanePair {
+  std::uint8_t region = 0;
+  std::uint8_t lanes = 0;  // bit l: FAP index 8c + l belongs to the region
+};
+
 // Everything both sides derive from the stream header and the codebook.
 struct CodingParams {
   std::array<double, kFapCount> step{};  // quantiser step per low-level FAP, FAPU
@@ -93,7 +100,14 @@ struct CodingParams {
   std::vector<std::uint8_t> plain;                 // fap_index() of the low-level FAPs of no region
   std::array<std::int64_t, kFapCount> is_plain{};  // 1 at those indices (a vector lane each)
   std::array<std::uint8_t, kFapCount> slot{};      // region_of + 1 (0: plain)
-  Models initial;                                  // models at the start of every packet
+  // The layout of the per-FAP kernels (codec/frame_syntax.cpp), one lane per FAP in FAP
+  // order: the group of FAP i (its region, or regions.size() for the plain FAPs and FAPs 1
+  // and 2); per chunk of 8 FAP indices the regions owning FAPs in it (lane_pairs, chunk by
+  // chunk: chunk c's end at lane_chunk_end[c]).
+  std::array<std::int64_t, kFapCount> lane_group{};
+  std::vector<LanePair> lane_pairs;
+  std::array<std::uint16_t, kLaneChunks> lane_chunk_end{};
+  Models initial;  // models at the start of every packet
 };
 
 // quant_mode, fap_quant, max_error as in the stream header. Throws fapx::Error naming
@@ -213,6 +227,16 @@ void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFa
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion);
+
+// The builds of the four functions above' per-FAP work: portable C++, AVX2, AVX-512 (F, DQ,
+// VL, BW). All give the same values, to the bit; the best one the processor runs is picked
+// at load time (the portable one alone under clang and the sanitizers).
+enum class LaneKernels { kPortable, kAvx2, kAvx512 };
+bool lane_kernels_supported(LaneKernels which);
+// Makes `which` the build used from now on, for every thread (tests run each in turn);
+// false, and no change, when this build or the processor lacks it.
+bool use_lane_kernels(LaneKernels which);
+LaneKernels lane_kernels_in_use();
 
 struct EncodeSide {
   RangeEncoder& rc;

@@ -276,7 +276,45 @@ void compare_on_random_frames(const CodingParams& params, std::uint32_t seed, lo
 
 std::bitset<kFapCount> all_faps() { return std::bitset<kFapCount>().set(); }
 
-TEST(Reconstruct, MatchesTheSpecOnRandomFramesDefaultCodebook) {
+// Every build of the lane kernels this machine runs, in turn; the one picked at load time
+// is restored afterwards.
+class LaneKernelBuilds : public ::testing::TestWithParam<LaneKernels> {
+ protected:
+  void SetUp() override {
+    if (!lane_kernels_supported(GetParam())) GTEST_SKIP() << "this build or processor lacks it";
+    ASSERT_TRUE(use_lane_kernels(GetParam()));
+  }
+  void TearDown() override { use_lane_kernels(picked_); }
+  const LaneKernels picked_ = lane_kernels_in_use();
+};
+
+INSTANTIATE_TEST_SUITE_P(Reconstruct, LaneKernelBuilds,
+                         ::testing::Values(LaneKernels::kPortable, LaneKernels::kAvx2,
+                                           LaneKernels::kAvx512),
+                         [](const ::testing::TestParamInfo<LaneKernels>& param) {
+                           switch (param.param) {
+                             case LaneKernels::kPortable:
+                               return "Portable";
+                             case LaneKernels::kAvx2:
+                               return "Avx2";
+                             case LaneKernels::kAvx512:
+                               return "Avx512";
+                           }
+                           return "Unknown";
+                         });
+
+TEST(Reconstruct, PicksTheBestBuildTheProcessorRuns) {
+  const LaneKernels picked = lane_kernels_in_use();
+  EXPECT_TRUE(lane_kernels_supported(picked));
+  if (picked != LaneKernels::kAvx512) {
+    EXPECT_FALSE(lane_kernels_supported(LaneKernels::kAvx512));
+  }
+  if (picked == LaneKernels::kPortable) {
+    EXPECT_FALSE(lane_kernels_supported(LaneKernels::kAvx2));
+  }
+}
+
+TEST_P(LaneKernelBuilds, MatchesTheSpecOnRandomFramesDefaultCodebook) {
   const CodingParams params = make_coding_params(default_codebook(), wire::kQuantModeFapQuant, 1, 0,
                                                  false, all_faps(), "t");
   long damaged = 0;
@@ -287,7 +325,7 @@ TEST(Reconstruct, MatchesTheSpecOnRandomFramesDefaultCodebook) {
   EXPECT_GT(fast, 20000);
 }
 
-TEST(Reconstruct, MatchesTheSpecWithOtherStepsAndCodebooks) {
+TEST_P(LaneKernelBuilds, MatchesTheSpecWithOtherStepsAndCodebooks) {
   long damaged = 0;
   long fast = 0;
   const CodingParams max_error = make_coding_params(default_codebook(), wire::kQuantModeMaxError, 0,
@@ -309,7 +347,7 @@ TEST(Reconstruct, MatchesTheSpecWithOtherStepsAndCodebooks) {
 namespace fapx::codec {
 namespace {
 
-TEST(Reconstruct, LevelsToFapuIsTheProductOrZero) {
+TEST_P(LaneKernelBuilds, LevelsToFapuIsTheProductOrZero) {
   std::mt19937 rng(5);
   std::array<std::int64_t, kFapCount> level{}, present{};
   std::array<double, kFapCount> step{}, out{};
