@@ -250,20 +250,10 @@ CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fa
   for (const std::size_t i : params.plain) params.is_plain[i] = 1;
   for (std::size_t i = 0; i < kFapCount; ++i)
     params.slot[i] = static_cast<std::uint8_t>(params.region_of[i] + 1);
-  params.lane_group.fill(static_cast<std::int64_t>(params.regions.size()));
-  for (std::size_t k = 0; k < params.regions.size(); ++k)
-    for (const std::uint8_t i : params.regions[k].index)
-      params.lane_group[i] = static_cast<std::int64_t>(k);
-  for (std::size_t c = 0; c < kLaneChunks; ++c) {
-    for (std::size_t k = 0; k < params.regions.size(); ++k) {
-      LanePair pair;
-      pair.region = static_cast<std::uint8_t>(k);
-      const RegionTable& region = params.regions[k];
-      for (const std::uint8_t i : region.index)
-        if (i / 8 == c) pair.lanes |= static_cast<std::uint8_t>(1u << (i % 8));
-      if (pair.lanes) params.lane_pairs.push_back(pair);
-    }
-    params.lane_chunk_end[c] = static_cast<std::uint16_t>(params.lane_pairs.size());
+  for (const RegionTable& region : params.regions) {
+    std::array<std::uint64_t, 2> words{};
+    for (const std::uint8_t i : region.index) words[i / 64] |= std::uint64_t{1} << (i % 64);
+    params.region_fap_words.push_back(words);
   }
   return params;
 }
@@ -446,6 +436,8 @@ inline unsigned chunk_mask_bits(const std::array<std::uint64_t, 2>& mask, std::s
   return static_cast<unsigned>(bits & 0xff);
 }
 
+inline constexpr std::size_t kLaneChunks = (kFapCount + 7) / 8;
+
 // The lanes of chunk c inside the 68 FAPs (loads and stores are masked to them).
 inline constexpr unsigned chunk_lanes(std::size_t c) {
   return c == kLaneChunks - 1 ? (1u << (kFapCount - 8 * (kLaneChunks - 1))) - 1 : 0xff;
@@ -475,12 +467,12 @@ struct FapInputs {
   const std::int64_t* level;
   const std::int64_t* motion;
   const std::int64_t* coded;
-  const std::int64_t* plain;     // 1: plain FAP, 0: region FAP
-  const std::int64_t* group;     // CodingParams::lane_group
-  const std::int64_t* residual;  // per group: 1 when the region has a residual this frame
-  std::uint64_t mask_low;        // the frame's mask, FAPs 1..64
-  std::uint64_t mask_high;       // FAPs 65..68
-  std::int64_t inter;            // 1 when this is not the packet's first frame
+  const std::int64_t* plain;   // 1: plain FAP, 0: region FAP
+  std::uint64_t mask_low;      // the frame's mask, FAPs 1..64
+  std::uint64_t mask_high;     // FAPs 65..68
+  std::uint64_t residual_low;  // the same words: FAPs whose region has a residual
+  std::uint64_t residual_high;
+  std::int64_t inter;  // 1 when this is not the packet's first frame
 };
 
 [[gnu::always_inline]] inline void mask_lanes_body(std::uint64_t low, std::uint64_t high,
@@ -499,8 +491,6 @@ void advance_faps_portable(const CodingParams&, CodingState& __restrict state,
   const std::int64_t* __restrict coded = in.coded;
   const std::int64_t* __restrict present = present_lanes.data();
   const std::int64_t* __restrict plain = in.plain;
-  const std::int64_t* __restrict group = in.group;
-  const std::int64_t* __restrict residual = in.residual;
   const std::int64_t inter = in.inter;
   // Flags are 0 or 1; -flag is the mask of a select.
   auto select = [](std::int64_t flag, std::int64_t a, std::int64_t b) {
@@ -535,7 +525,9 @@ void advance_faps_portable(const CodingParams&, CodingState& __restrict state,
     const std::int64_t magnitude = residual_value < 0 ? -residual_value : residual_value;
     const std::int64_t capped = magnitude < kPlainContexts - 1 ? magnitude : kPlainContexts - 1;
     const std::int64_t is_plain = plain[i];
-    const std::int64_t keep_capped = select(is_plain, both, residual[group[i]]);
+    const std::int64_t keep_capped =
+        select(is_plain, both,
+               static_cast<std::int64_t>(mask_bits_from(in.residual_low, in.residual_high, i) & 1));
     const std::int64_t context = select(keep_capped, capped, is_plain);
     state.prev_delta_ctx[i] =
         static_cast<std::uint8_t>(select(here, context, state.prev_delta_ctx[i]));
@@ -611,10 +603,10 @@ FAPX_TARGET_AVX2 inline void advance_4_avx2(CodingState& state, const FapInputs&
   const __m256i capped = min_4(abs_4(load_4(in.coded + i)), _mm256_set1_epi64x(kPlainContexts - 1));
   const __m256i plain_lanes = load_4(in.plain + i);
   const __m256i is_plain = _mm256_cmpgt_epi64(plain_lanes, zero);
-  const __m256i residual =
-      _mm256_cmpgt_epi64(_mm256_i64gather_epi64(reinterpret_cast<const long long*>(in.residual),
-                                                load_4(in.group + i), 8),
-                         zero);
+  const std::uint64_t residual_bits = mask_bits_from(in.residual_low, in.residual_high, i) & 0xf;
+  const __m256i residual = _mm256_cmpeq_epi64(
+      _mm256_and_si256(_mm256_set1_epi64x(static_cast<std::int64_t>(residual_bits)), lane_bit),
+      lane_bit);
   const __m256i keep_capped = select_4(is_plain, both, residual);
   const __m256i context = select_4(keep_capped, capped, plain_lanes);
   const std::uint32_t change_bytes = low_bytes_4(_mm256_and_si256(here, store));
@@ -704,21 +696,14 @@ FAPX_TARGET_AVX512 inline void advance_chunk_avx512(CodingState& state, const Fa
   }
 }
 
-// The chunks in turn; the regions' residual lanes from CodingParams::lane_pairs.
-FAPX_TARGET_AVX512 void advance_faps_avx512(const CodingParams& params, CodingState& state,
+// The chunks in turn.
+FAPX_TARGET_AVX512 void advance_faps_avx512(const CodingParams&, CodingState& state,
                                             const FapInputs& in) {
-  const LanePair* pair = params.lane_pairs.data();
-  for (std::size_t c = 0; c < kLaneChunks; ++c) {
-    unsigned residual = 0;
-    for (const LanePair* end = params.lane_pairs.data() + params.lane_chunk_end[c]; pair < end;
-         ++pair)
-      residual |= pair->lanes & (0u - static_cast<unsigned>(in.residual[pair->region]));
-    if (chunk_lanes(c) == 0xff) {
-      advance_chunk_avx512<true>(state, in, c, residual);
-    } else {
-      advance_chunk_avx512<false>(state, in, c, residual);
-    }
-  }
+  const std::array<std::uint64_t, 2> residual{in.residual_low, in.residual_high};
+  for (std::size_t c = 0; c + 1 < kLaneChunks; ++c)
+    advance_chunk_avx512<true>(state, in, c, chunk_mask_bits(residual, c));
+  advance_chunk_avx512<false>(state, in, kLaneChunks - 1,
+                              chunk_mask_bits(residual, kLaneChunks - 1));
 }
 
 #endif  // FAPX_LANE_KERNELS
@@ -857,8 +842,9 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion) {
   const bool intra = !state.have_prev;
-  // Per group (region k, then the plain FAPs): 1 when region k has a residual this frame.
-  std::array<std::int64_t, wire::kMaxRegions + 1> residual_in_group;
+  // The FAPs whose region has a residual this frame, as mask words.
+  std::uint64_t residual_low = 0;
+  std::uint64_t residual_high = 0;
   const std::size_t regions = params.regions.size();
   // The state's per-region arrays through local pointers: no store below can move them,
   // and the compiler need not reload them after each.
@@ -872,7 +858,10 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
   std::int64_t* __restrict next_velocity = state.rep_next_velocity.data();
   for (std::size_t k = 0; k < regions; ++k) {
     const RegionSyntax& rs = frame.region[k];
-    residual_in_group[k] = rs.active && rs.mode != wire::kResidualNone;
+    const std::uint64_t has_residual =
+        0 - static_cast<std::uint64_t>(rs.active && rs.mode != wire::kResidualNone);
+    residual_low |= params.region_fap_words[k][0] & has_residual;
+    residual_high |= params.region_fap_words[k][1] & has_residual;
     if (!rs.active) continue;
     if (!intra && prev_pattern[k] >= 0) {
       const std::int64_t change = rs.rep - prev_rep[k];
@@ -889,13 +878,12 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
     prev_rep[k] = rs.rep;
     prev_mode[k] = rs.mode;
   }
-  residual_in_group[regions] = 0;
   std::array<std::uint64_t, 2> mask{};
   mask_words(frame.mask, mask);
-  g_kernels.set.advance(params, state,
-                        FapInputs{level.data(), motion.data(), frame.coded.data(),
-                                  params.is_plain.data(), params.lane_group.data(),
-                                  residual_in_group.data(), mask[0], mask[1], intra ? 0 : 1});
+  g_kernels.set.advance(
+      params, state,
+      FapInputs{level.data(), motion.data(), frame.coded.data(), params.is_plain.data(), mask[0],
+                mask[1], residual_low, residual_high, intra ? 0 : 1});
   state.prev_mask = frame.mask;
   if (frame.mask[0]) state.prev_viseme = frame.viseme;
   if (frame.mask[1]) state.prev_expression = frame.expression;

@@ -83,13 +83,6 @@ struct Models {
   std::array<std::array<IntModel, kPlainContexts>, kFapCount> plain_delta{};
 };
 
-inline constexpr std::size_t kLaneChunks = (kFapCount + 7) / 8;
-// The FAPs of one region inside one chunk of 8 FAP indices (8c .. 8c + 7).
-struct LanePair {
-  std::uint8_t region = 0;
-  std::uint8_t lanes = 0;  // bit l: FAP index 8c + l belongs to the region
-};
-
 // Everything both sides derive from the stream header and the codebook.
 struct CodingParams {
   std::array<double, kFapCount> step{};  // quantiser step per low-level FAP, FAPU
@@ -100,13 +93,9 @@ struct CodingParams {
   std::vector<std::uint8_t> plain;                 // fap_index() of the low-level FAPs of no region
   std::array<std::int64_t, kFapCount> is_plain{};  // 1 at those indices (a vector lane each)
   std::array<std::uint8_t, kFapCount> slot{};      // region_of + 1 (0: plain)
-  // The layout of the per-FAP kernels (codec/frame_syntax.cpp), one lane per FAP in FAP
-  // order: the group of FAP i (its region, or regions.size() for the plain FAPs and FAPs 1
-  // and 2); per chunk of 8 FAP indices the regions owning FAPs in it (lane_pairs, chunk by
-  // chunk: chunk c's end at lane_chunk_end[c]).
-  std::array<std::int64_t, kFapCount> lane_group{};
-  std::vector<LanePair> lane_pairs;
-  std::array<std::uint16_t, kLaneChunks> lane_chunk_end{};
+  // The FAPs of each region as the mask's two words (FAPs 1..64, 65..68): the per-FAP
+  // kernels of advance_state() take "this FAP's region has a residual" from their OR.
+  std::vector<std::array<std::uint64_t, 2>> region_fap_words;
   Models initial;  // models at the start of every packet
 };
 
