@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "codec/codec.h"
 #include "codec/encoder.h"
 #include "codec/frame_syntax.h"
 #include "codec/stream_format.h"
@@ -604,6 +605,47 @@ TEST(DecodeFrame, SameAsCodeFrameOnDamagedPayloads) {
   }
   // The damaged payloads decode (the CRC, not the syntax, is what catches most damage).
   EXPECT_GT(frames, 1000);
+}
+
+// The whole codec under each build of the lane kernels: the encoder (which runs
+// reconstruct_levels and advance_state on every frame it codes) writes the same bytes, and
+// the decoder rebuilds the same frames, bit for bit, on holed and full tracks.
+TEST(DecodeFrame, EveryLaneKernelBuildCodesTheSameStreamsAndFrames) {
+  const LaneKernels picked = lane_kernels_in_use();
+  long compared = 0;
+  for (const PathCase& c : path_cases()) {
+    for (bool with_holes : {false, true}) {
+      Track track = testing::synth_track(c.synth);
+      if (with_holes) track = holed(std::move(track));
+      ASSERT_TRUE(use_lane_kernels(LaneKernels::kPortable));
+      const std::vector<std::uint8_t> reference =
+          encode_track(track, default_codebook(), c.options);
+      const DecodedStream reference_frames = decode_stream(reference, "portable");
+      for (const LaneKernels which : {LaneKernels::kAvx2, LaneKernels::kAvx512}) {
+        if (!use_lane_kernels(which)) continue;
+        const std::vector<std::uint8_t> stream = encode_track(track, default_codebook(), c.options);
+        EXPECT_EQ(stream, reference) << "quant " << c.options.quant;
+        const DecodedStream frames = decode_stream(reference, "vector");
+        ASSERT_EQ(frames.track.frames.size(), reference_frames.track.frames.size());
+        for (std::size_t f = 0; f < frames.track.frames.size(); ++f) {
+          const FapFrame& a = frames.track.frames[f];
+          const FapFrame& b = reference_frames.track.frames[f];
+          ASSERT_EQ(a.mask, b.mask) << "frame " << f;
+          for (std::size_t i = 0; i < kFapCount; ++i) {
+            if (!a.mask[i]) continue;
+            ASSERT_EQ(std::bit_cast<std::uint64_t>(a.value[i]),
+                      std::bit_cast<std::uint64_t>(b.value[i]))
+                << "frame " << f << " FAP " << i + 1;
+          }
+        }
+        ++compared;
+      }
+    }
+  }
+  use_lane_kernels(picked);
+  if (lane_kernels_supported(LaneKernels::kAvx2)) {
+    EXPECT_GT(compared, 0);
+  }
 }
 
 // A viseme field beyond int: both paths call the frame damaged, at the same coder state.
