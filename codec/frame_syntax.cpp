@@ -280,7 +280,27 @@ void CodingState::reset(const CodingParams& params) {
   rep_err_hold.assign(params.regions.size(), 0);
   rep_err_velocity.assign(params.regions.size(), 0);
   rep_next_velocity.assign(params.regions.size(), 0);
-  models = params.initial;
+  // models = params.initial, but of plain_intra and plain_delta only the plain FAPs' models,
+  // the only ones the syntax reads (3 of 68 with the default codebook: the rest is 3/4 of
+  // the 48 KB that a whole copy moved at every packet).
+  const Models& initial = params.initial;
+  models.frame_number_next = initial.frame_number_next;
+  models.frame_number_intra = initial.frame_number_intra;
+  models.frame_number_jump = initial.frame_number_jump;
+  models.mask_as_header = initial.mask_as_header;
+  models.mask_same = initial.mask_same;
+  models.mask_bit = initial.mask_bit;
+  models.mask_change = initial.mask_change;
+  models.viseme_same = initial.viseme_same;
+  models.expression_same = initial.expression_same;
+  models.viseme_field = initial.viseme_field;
+  models.expression_field = initial.expression_field;
+  models.region = initial.region;
+  models.residual = initial.residual;
+  for (const std::size_t i : params.plain) {
+    models.plain_intra[i] = initial.plain_intra[i];
+    models.plain_delta[i] = initial.plain_delta[i];
+  }
 }
 
 namespace {

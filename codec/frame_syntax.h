@@ -64,6 +64,8 @@ struct RegionModels {
 
 inline constexpr int kPlainContexts = 3;  // min(|previous delta|, 2)
 
+// CodingState::reset() copies these field by field (codec/frame_syntax.cpp): a new field
+// must be copied there too (tests/codec/recon_test.cpp checks the copy).
 struct Models {
   BitModel frame_number_next;
   IntModel frame_number_intra;  // frame_number - the packet's first_frame

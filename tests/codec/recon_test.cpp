@@ -13,7 +13,9 @@
 #include <bitset>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "codec/codec.h"
@@ -303,6 +305,85 @@ INSTANTIATE_TEST_SUITE_P(Reconstruct, LaneKernelBuilds,
                            }
                            return "Unknown";
                          });
+
+template <class T>
+bool same_bytes(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// reset() copies the initial models field by field, and of the plain FAPs' models only
+// those of plain FAPs: every model the syntax can read must come back, whatever the packet
+// before did to it.
+TEST(Reconstruct, ResetRestoresEveryModelTheSyntaxReads) {
+  for (const Codebook& codebook : {default_codebook(), fapx::testing::hand_codebook()}) {
+    const CodingParams params =
+        make_coding_params(codebook, wire::kQuantModeFapQuant, 1, 0, false, all_faps(), "t");
+    CodingState state;
+    state.reset(params);
+    // Every model moved away from its prior, as a packet's updates would.
+    auto scramble = [](auto& models) {
+      auto* bytes = reinterpret_cast<unsigned char*>(&models);
+      for (std::size_t b = 0; b < sizeof(models); ++b)
+        bytes[b] ^= static_cast<unsigned char>(b | 1);
+    };
+    Models& m = state.models;
+    scramble(m.frame_number_next);
+    scramble(m.frame_number_intra);
+    scramble(m.frame_number_jump);
+    scramble(m.mask_as_header);
+    scramble(m.mask_same);
+    scramble(m.mask_bit);
+    scramble(m.mask_change);
+    scramble(m.viseme_same);
+    scramble(m.expression_same);
+    scramble(m.viseme_field);
+    scramble(m.expression_field);
+    scramble(m.residual);
+    scramble(m.plain_intra);
+    scramble(m.plain_delta);
+    for (RegionModels& r : m.region) {
+      for (BitModel& b : r.pattern_tree) scramble(b);
+      for (IntModel& i : r.rep_intra) scramble(i);
+      scramble(r.rep_delta);
+      scramble(r.mode_coded);
+      scramble(r.mode_temporal);
+    }
+    state.reset(params);
+    const Models& want = params.initial;
+    EXPECT_TRUE(same_bytes(m.frame_number_next, want.frame_number_next));
+    EXPECT_TRUE(same_bytes(m.frame_number_intra, want.frame_number_intra));
+    EXPECT_TRUE(same_bytes(m.frame_number_jump, want.frame_number_jump));
+    EXPECT_TRUE(same_bytes(m.mask_as_header, want.mask_as_header));
+    EXPECT_TRUE(same_bytes(m.mask_same, want.mask_same));
+    EXPECT_TRUE(same_bytes(m.mask_bit, want.mask_bit));
+    EXPECT_TRUE(same_bytes(m.mask_change, want.mask_change));
+    EXPECT_TRUE(same_bytes(m.viseme_same, want.viseme_same));
+    EXPECT_TRUE(same_bytes(m.expression_same, want.expression_same));
+    EXPECT_TRUE(same_bytes(m.viseme_field, want.viseme_field));
+    EXPECT_TRUE(same_bytes(m.expression_field, want.expression_field));
+    EXPECT_TRUE(same_bytes(m.residual, want.residual));
+    ASSERT_EQ(m.region.size(), want.region.size());
+    for (std::size_t k = 0; k < m.region.size(); ++k) {
+      const RegionModels& got = m.region[k];
+      const RegionModels& initial = want.region[k];
+      ASSERT_EQ(got.pattern_tree.size(), initial.pattern_tree.size());
+      for (std::size_t n = 0; n < got.pattern_tree.size(); ++n)
+        EXPECT_TRUE(same_bytes(got.pattern_tree[n], initial.pattern_tree[n]));
+      ASSERT_EQ(got.rep_intra.size(), initial.rep_intra.size());
+      for (std::size_t p = 0; p < got.rep_intra.size(); ++p)
+        EXPECT_TRUE(same_bytes(got.rep_intra[p], initial.rep_intra[p]));
+      EXPECT_TRUE(same_bytes(got.rep_delta, initial.rep_delta));
+      EXPECT_TRUE(same_bytes(got.mode_coded, initial.mode_coded));
+      EXPECT_TRUE(same_bytes(got.mode_temporal, initial.mode_temporal));
+    }
+    EXPECT_FALSE(params.plain.empty());
+    for (const std::size_t i : params.plain) {
+      EXPECT_TRUE(same_bytes(m.plain_intra[i], want.plain_intra[i])) << "FAP " << i + 1;
+      EXPECT_TRUE(same_bytes(m.plain_delta[i], want.plain_delta[i])) << "FAP " << i + 1;
+    }
+  }
+}
 
 TEST(Reconstruct, PicksTheBestBuildTheProcessorRuns) {
   const LaneKernels picked = lane_kernels_in_use();
