@@ -219,9 +219,10 @@ void advance_state(const CodingParams& params, CodingState& state, const FrameSy
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion);
 
-// The builds of the four functions above' per-FAP work: portable C++, AVX2, AVX-512 (F, DQ,
-// VL, BW). All give the same values, to the bit; the best one the processor runs is picked
-// at load time (the portable one alone under clang and the sanitizers).
+// The per-FAP work of advance_state(), levels_to_fapu() and mask_lanes() is built three
+// times: portable C++, AVX2, AVX-512 (F, DQ, VL, BW). All give the same values, to the bit;
+// the best build the processor runs is picked at load time (the portable one alone under
+// clang and the sanitizers).
 enum class LaneKernels { kPortable, kAvx2, kAvx512 };
 bool lane_kernels_supported(LaneKernels which);
 // Makes `which` the build used from now on, for every thread (tests run each in turn);

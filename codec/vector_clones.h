@@ -3,11 +3,11 @@
 // sanitizers, which build the plain version only. Both versions must compute the same
 // values: no FMA in code built this way (the sums must round as the scalar ones do).
 //
-// FAPX_LANE_KERNELS is 1 where the frame layer's hand-written AVX2 and AVX-512 kernels
+// FAPX_LANE_KERNELS is 1 where the frame layer's AVX2 and AVX-512 kernels
 // (codec/frame_syntax.cpp) are built, under the same conditions; FAPX_TARGET_AVX2 and
 // FAPX_TARGET_AVX512 build one function for that instruction set (the caller checks the
-// processor first). AVX-512 here means F, DQ, VL and BW; binary64 products and sums are
-// written as intrinsics, so no FMA contraction can change their rounding.
+// processor first). AVX-512 here means F, DQ, VL and BW, which bring FMA: the kernels are
+// integer work, and the one binary64 product (levels_to_fapu) has no sum to contract with.
 #pragma once
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
