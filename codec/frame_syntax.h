@@ -64,6 +64,8 @@ struct RegionModels {
 
 inline constexpr int kPlainContexts = 3;  // min(|previous delta|, 2)
 
+// CodingState::reset() copies these field by field (codec/frame_syntax.cpp): a new field
+// must be copied there too (tests/codec/recon_test.cpp checks the copy).
 struct Models {
   BitModel frame_number_next;
   IntModel frame_number_intra;  // frame_number - the packet's first_frame
@@ -93,7 +95,10 @@ struct CodingParams {
   std::vector<std::uint8_t> plain;                 // fap_index() of the low-level FAPs of no region
   std::array<std::int64_t, kFapCount> is_plain{};  // 1 at those indices (a vector lane each)
   std::array<std::uint8_t, kFapCount> slot{};      // region_of + 1 (0: plain)
-  Models initial;                                  // models at the start of every packet
+  // The FAPs of each region as the mask's two words (FAPs 1..64, 65..68): the per-FAP
+  // kernels of advance_state() take "this FAP's region has a residual" from their OR.
+  std::vector<std::array<std::uint64_t, 2>> region_fap_words;
+  Models initial;  // models at the start of every packet
 };
 
 // quant_mode, fap_quant, max_error as in the stream header. Throws fapx::Error naming
@@ -213,6 +218,17 @@ void mask_lanes(const std::bitset<kFapCount>& mask, std::array<std::int64_t, kFa
 void advance_state(const CodingParams& params, CodingState& state, const FrameSyntax& frame,
                    const std::array<std::int64_t, kFapCount>& level,
                    const std::array<std::int64_t, kFapCount>& motion);
+
+// The per-FAP work of advance_state(), levels_to_fapu() and mask_lanes() is built three
+// times: portable C++, AVX2, AVX-512 (F, DQ, VL, BW). All give the same values, to the bit;
+// the best build the processor runs is picked at load time (the portable one alone under
+// clang and the sanitizers).
+enum class LaneKernels { kPortable, kAvx2, kAvx512 };
+bool lane_kernels_supported(LaneKernels which);
+// Makes `which` the build used from now on, for every thread (tests run each in turn);
+// false, and no change, when this build or the processor lacks it.
+bool use_lane_kernels(LaneKernels which);
+LaneKernels lane_kernels_in_use();
 
 struct EncodeSide {
   RangeEncoder& rc;

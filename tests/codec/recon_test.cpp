@@ -13,9 +13,12 @@
 #include <bitset>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
+#include <type_traits>
 #include <vector>
 
+#include "codec/codec.h"
 #include "codec/encoder.h"
 #include "codec/frame_syntax.h"
 #include "codec/stream_format.h"
@@ -276,7 +279,124 @@ void compare_on_random_frames(const CodingParams& params, std::uint32_t seed, lo
 
 std::bitset<kFapCount> all_faps() { return std::bitset<kFapCount>().set(); }
 
-TEST(Reconstruct, MatchesTheSpecOnRandomFramesDefaultCodebook) {
+// Every build of the lane kernels this machine runs, in turn; the one picked at load time
+// is restored afterwards.
+class LaneKernelBuilds : public ::testing::TestWithParam<LaneKernels> {
+ protected:
+  void SetUp() override {
+    if (!lane_kernels_supported(GetParam())) GTEST_SKIP() << "this build or processor lacks it";
+    ASSERT_TRUE(use_lane_kernels(GetParam()));
+  }
+  void TearDown() override { use_lane_kernels(picked_); }
+  const LaneKernels picked_ = lane_kernels_in_use();
+};
+
+INSTANTIATE_TEST_SUITE_P(Reconstruct, LaneKernelBuilds,
+                         ::testing::Values(LaneKernels::kPortable, LaneKernels::kAvx2,
+                                           LaneKernels::kAvx512),
+                         [](const ::testing::TestParamInfo<LaneKernels>& param) {
+                           switch (param.param) {
+                             case LaneKernels::kPortable:
+                               return "Portable";
+                             case LaneKernels::kAvx2:
+                               return "Avx2";
+                             case LaneKernels::kAvx512:
+                               return "Avx512";
+                           }
+                           return "Unknown";
+                         });
+
+template <class T>
+bool same_bytes(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// reset() copies the initial models field by field, and of the plain FAPs' models only
+// those of plain FAPs: every model the syntax can read must come back, whatever the packet
+// before did to it.
+TEST(Reconstruct, ResetRestoresEveryModelTheSyntaxReads) {
+  for (const Codebook& codebook : {default_codebook(), fapx::testing::hand_codebook()}) {
+    const CodingParams params =
+        make_coding_params(codebook, wire::kQuantModeFapQuant, 1, 0, false, all_faps(), "t");
+    CodingState state;
+    state.reset(params);
+    // Every model moved away from its prior, as a packet's updates would.
+    auto scramble = [](auto& models) {
+      auto* bytes = reinterpret_cast<unsigned char*>(&models);
+      for (std::size_t b = 0; b < sizeof(models); ++b)
+        bytes[b] ^= static_cast<unsigned char>(b | 1);
+    };
+    Models& m = state.models;
+    scramble(m.frame_number_next);
+    scramble(m.frame_number_intra);
+    scramble(m.frame_number_jump);
+    scramble(m.mask_as_header);
+    scramble(m.mask_same);
+    scramble(m.mask_bit);
+    scramble(m.mask_change);
+    scramble(m.viseme_same);
+    scramble(m.expression_same);
+    scramble(m.viseme_field);
+    scramble(m.expression_field);
+    scramble(m.residual);
+    scramble(m.plain_intra);
+    scramble(m.plain_delta);
+    for (RegionModels& r : m.region) {
+      for (BitModel& b : r.pattern_tree) scramble(b);
+      for (IntModel& i : r.rep_intra) scramble(i);
+      scramble(r.rep_delta);
+      scramble(r.mode_coded);
+      scramble(r.mode_temporal);
+    }
+    state.reset(params);
+    const Models& want = params.initial;
+    EXPECT_TRUE(same_bytes(m.frame_number_next, want.frame_number_next));
+    EXPECT_TRUE(same_bytes(m.frame_number_intra, want.frame_number_intra));
+    EXPECT_TRUE(same_bytes(m.frame_number_jump, want.frame_number_jump));
+    EXPECT_TRUE(same_bytes(m.mask_as_header, want.mask_as_header));
+    EXPECT_TRUE(same_bytes(m.mask_same, want.mask_same));
+    EXPECT_TRUE(same_bytes(m.mask_bit, want.mask_bit));
+    EXPECT_TRUE(same_bytes(m.mask_change, want.mask_change));
+    EXPECT_TRUE(same_bytes(m.viseme_same, want.viseme_same));
+    EXPECT_TRUE(same_bytes(m.expression_same, want.expression_same));
+    EXPECT_TRUE(same_bytes(m.viseme_field, want.viseme_field));
+    EXPECT_TRUE(same_bytes(m.expression_field, want.expression_field));
+    EXPECT_TRUE(same_bytes(m.residual, want.residual));
+    ASSERT_EQ(m.region.size(), want.region.size());
+    for (std::size_t k = 0; k < m.region.size(); ++k) {
+      const RegionModels& got = m.region[k];
+      const RegionModels& initial = want.region[k];
+      ASSERT_EQ(got.pattern_tree.size(), initial.pattern_tree.size());
+      for (std::size_t n = 0; n < got.pattern_tree.size(); ++n)
+        EXPECT_TRUE(same_bytes(got.pattern_tree[n], initial.pattern_tree[n]));
+      ASSERT_EQ(got.rep_intra.size(), initial.rep_intra.size());
+      for (std::size_t p = 0; p < got.rep_intra.size(); ++p)
+        EXPECT_TRUE(same_bytes(got.rep_intra[p], initial.rep_intra[p]));
+      EXPECT_TRUE(same_bytes(got.rep_delta, initial.rep_delta));
+      EXPECT_TRUE(same_bytes(got.mode_coded, initial.mode_coded));
+      EXPECT_TRUE(same_bytes(got.mode_temporal, initial.mode_temporal));
+    }
+    EXPECT_FALSE(params.plain.empty());
+    for (const std::size_t i : params.plain) {
+      EXPECT_TRUE(same_bytes(m.plain_intra[i], want.plain_intra[i])) << "FAP " << i + 1;
+      EXPECT_TRUE(same_bytes(m.plain_delta[i], want.plain_delta[i])) << "FAP " << i + 1;
+    }
+  }
+}
+
+TEST(Reconstruct, PicksTheBestBuildTheProcessorRuns) {
+  const LaneKernels picked = lane_kernels_in_use();
+  EXPECT_TRUE(lane_kernels_supported(picked));
+  if (picked != LaneKernels::kAvx512) {
+    EXPECT_FALSE(lane_kernels_supported(LaneKernels::kAvx512));
+  }
+  if (picked == LaneKernels::kPortable) {
+    EXPECT_FALSE(lane_kernels_supported(LaneKernels::kAvx2));
+  }
+}
+
+TEST_P(LaneKernelBuilds, MatchesTheSpecOnRandomFramesDefaultCodebook) {
   const CodingParams params = make_coding_params(default_codebook(), wire::kQuantModeFapQuant, 1, 0,
                                                  false, all_faps(), "t");
   long damaged = 0;
@@ -287,7 +407,7 @@ TEST(Reconstruct, MatchesTheSpecOnRandomFramesDefaultCodebook) {
   EXPECT_GT(fast, 20000);
 }
 
-TEST(Reconstruct, MatchesTheSpecWithOtherStepsAndCodebooks) {
+TEST_P(LaneKernelBuilds, MatchesTheSpecWithOtherStepsAndCodebooks) {
   long damaged = 0;
   long fast = 0;
   const CodingParams max_error = make_coding_params(default_codebook(), wire::kQuantModeMaxError, 0,
@@ -309,7 +429,7 @@ TEST(Reconstruct, MatchesTheSpecWithOtherStepsAndCodebooks) {
 namespace fapx::codec {
 namespace {
 
-TEST(Reconstruct, LevelsToFapuIsTheProductOrZero) {
+TEST_P(LaneKernelBuilds, LevelsToFapuIsTheProductOrZero) {
   std::mt19937 rng(5);
   std::array<std::int64_t, kFapCount> level{}, present{};
   std::array<double, kFapCount> step{}, out{};
@@ -566,6 +686,47 @@ TEST(DecodeFrame, SameAsCodeFrameOnDamagedPayloads) {
   }
   // The damaged payloads decode (the CRC, not the syntax, is what catches most damage).
   EXPECT_GT(frames, 1000);
+}
+
+// The whole codec under each build of the lane kernels: the encoder (which runs
+// reconstruct_levels and advance_state on every frame it codes) writes the same bytes, and
+// the decoder rebuilds the same frames, bit for bit, on holed and full tracks.
+TEST(DecodeFrame, EveryLaneKernelBuildCodesTheSameStreamsAndFrames) {
+  const LaneKernels picked = lane_kernels_in_use();
+  long compared = 0;
+  for (const PathCase& c : path_cases()) {
+    for (bool with_holes : {false, true}) {
+      Track track = testing::synth_track(c.synth);
+      if (with_holes) track = holed(std::move(track));
+      ASSERT_TRUE(use_lane_kernels(LaneKernels::kPortable));
+      const std::vector<std::uint8_t> reference =
+          encode_track(track, default_codebook(), c.options);
+      const DecodedStream reference_frames = decode_stream(reference, "portable");
+      for (const LaneKernels which : {LaneKernels::kAvx2, LaneKernels::kAvx512}) {
+        if (!use_lane_kernels(which)) continue;
+        const std::vector<std::uint8_t> stream = encode_track(track, default_codebook(), c.options);
+        EXPECT_EQ(stream, reference) << "quant " << c.options.quant;
+        const DecodedStream frames = decode_stream(reference, "vector");
+        ASSERT_EQ(frames.track.frames.size(), reference_frames.track.frames.size());
+        for (std::size_t f = 0; f < frames.track.frames.size(); ++f) {
+          const FapFrame& a = frames.track.frames[f];
+          const FapFrame& b = reference_frames.track.frames[f];
+          ASSERT_EQ(a.mask, b.mask) << "frame " << f;
+          for (std::size_t i = 0; i < kFapCount; ++i) {
+            if (!a.mask[i]) continue;
+            ASSERT_EQ(std::bit_cast<std::uint64_t>(a.value[i]),
+                      std::bit_cast<std::uint64_t>(b.value[i]))
+                << "frame " << f << " FAP " << i + 1;
+          }
+        }
+        ++compared;
+      }
+    }
+  }
+  use_lane_kernels(picked);
+  if (lane_kernels_supported(LaneKernels::kAvx2)) {
+    EXPECT_GT(compared, 0);
+  }
 }
 
 // A viseme field beyond int: both paths call the frame damaged, at the same coder state.
