@@ -43,6 +43,7 @@ struct StreamEncoder::Impl {
   std::array<std::int64_t, kFapCount> motion{};
   std::unique_ptr<codec::RegionSearch> search;
   bool check_search = false;
+  bool vector_pricing = true;
   // Patterns only: the frames of the open packet, coded when it is complete.
   std::unique_ptr<codec::PacketSearch> packet_search;
   std::vector<FapFrame> pending;
@@ -55,6 +56,7 @@ struct StreamEncoder::Impl {
                                   header.patterns_only(), header.fap_mask, "codebook");
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
     search = std::make_unique<codec::RegionSearch>(params, options.patterns_only_lambda);
+    search->set_vector_pricing(vector_pricing);
     if (params.patterns_only && options.packet_search_beam > 0)
       packet_search = std::make_unique<codec::PacketSearch>(params, options.patterns_only_lambda,
                                                             options.packet_search_beam);
@@ -334,6 +336,10 @@ void StreamEncoder::finish(std::vector<std::uint8_t>& out) {
 const std::vector<FrameInfo>& StreamEncoder::frame_info() const { return impl_->info; }
 void StreamEncoder::set_keep_frame_info(bool keep) { impl_->keep_info = keep; }
 void StreamEncoder::set_check_search(bool check) { impl_->check_search = check; }
+void StreamEncoder::set_vector_pricing(bool on) {
+  impl_->vector_pricing = on;
+  if (impl_->search) impl_->search->set_vector_pricing(on);
+}
 const StreamStats& StreamEncoder::stats() const { return impl_->stats; }
 
 }  // namespace fapx

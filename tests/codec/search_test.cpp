@@ -49,11 +49,14 @@ TEST(RegionSearch, IntCostFloorIsTheLeastPriceOfAnyValue) {
 }
 
 // Encodes with every decision checked against the exhaustive pricing (throws on a
-// difference); returns the stream.
+// difference); returns the stream. vector: the search's AVX-512 pricing where the
+// processor has it (the default), else FAP by FAP.
 std::vector<std::uint8_t> encode_checked(const Track& track, const Codebook& codebook,
-                                         const EncodeOptions& options, bool check = true) {
+                                         const EncodeOptions& options, bool check = true,
+                                         bool vector = true) {
   StreamEncoder encoder(TrackInfo{track.version, track.name, track.fps}, codebook, options);
   encoder.set_check_search(check);
+  encoder.set_vector_pricing(vector);
   std::vector<std::uint8_t> out;
   for (std::size_t f = 0; f < track.frames.size(); ++f)
     encoder.push(track.frames[f], static_cast<long>(f), out);
@@ -99,8 +102,41 @@ TEST(RegionSearch, AgreesWithExhaustivePricingOnEveryRealTrack) {
       ASSERT_NO_THROW(checked = encode_checked(track, default_codebook(), options)) << file;
       // The check changes nothing: the same bytes without it.
       EXPECT_EQ(checked, encode_checked(track, default_codebook(), options, false)) << file;
+      // Both pricings decide alike (each is held to the exhaustive one where it runs).
+      if (codec::RegionSearch::vector_pricing_available()) {
+        EXPECT_EQ(checked, encode_checked(track, default_codebook(), options, false, false))
+            << file;
+      }
     }
   }
+}
+
+// The pricing FAP by FAP (processors without AVX-512) is held to the exhaustive one too,
+// on the real tracks at the bounds where residuals are largest and smallest.
+TEST(RegionSearch, ScalarPricingAgreesWithExhaustivePricing) {
+  FAPX_REQUIRE_SHARED_DATA(data);
+  std::size_t tracks = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(data / "fap")) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".fap") continue;
+    ++tracks;
+    const Track track = read_fap_file(entry.path()).track;
+    for (int q : {0, 1, 16}) {
+      EncodeOptions options;
+      options.quant = q;
+      ASSERT_NO_THROW(encode_checked(track, default_codebook(), options, true, false))
+          << entry.path() << " quant " << q;
+    }
+  }
+  EXPECT_GT(tracks, 10u);
+}
+
+// Where the processor has AVX-512, the search must use it (the speed of the bounded
+// encoder rests on it); the skip says so where it has not.
+TEST(RegionSearch, VectorPricingIsAvailableOnThisMachine) {
+  if (!codec::RegionSearch::vector_pricing_available())
+    GTEST_SKIP() << "no AVX-512 F/DQ/CD/BW/VL here (or a build without the kernels): the "
+                    "search prices FAP by FAP";
+  SUCCEED();
 }
 
 // FAPs that come and go (a FAP without a previous level is predicted spatially even in a
@@ -126,6 +162,8 @@ TEST(RegionSearch, AgreesWithExhaustivePricingWhenFapsComeAndGo) {
           << "seed " << seed << " quant " << options.quant;
       ASSERT_NO_THROW(encode_checked(track, default_codebook(), options))
           << "seed " << seed << " quant " << options.quant;
+      ASSERT_NO_THROW(encode_checked(track, default_codebook(), options, true, false))
+          << "seed " << seed << " quant " << options.quant << " scalar";
     }
   }
 }
@@ -140,8 +178,10 @@ TEST(RegionSearch, AgreesWithExhaustivePricingOnExactPatterns) {
   Track still = moving;
   for (std::size_t f = 10; f < still.frames.size(); ++f) still.frames[f] = still.frames[10];
   for (const Track* track : {&moving, static_cast<const Track*>(&still)}) {
-    for (const EncodeOptions& options : option_sets())
+    for (const EncodeOptions& options : option_sets()) {
       ASSERT_NO_THROW(encode_checked(*track, testing::hand_codebook(), options));
+      ASSERT_NO_THROW(encode_checked(*track, testing::hand_codebook(), options, true, false));
+    }
   }
 }
 
@@ -172,6 +212,7 @@ TEST(RegionSearch, AgreesWithExhaustivePricingNearTheLevelLimit) {
   options.embed_codebook = true;
   std::vector<std::uint8_t> bytes;
   ASSERT_NO_THROW(bytes = encode_checked(track, steep, options));
+  EXPECT_EQ(bytes, encode_checked(track, steep, options, true, false));
   const DecodedStream decoded = decode_stream(bytes, "steep");
   EXPECT_TRUE(decoded.warnings.empty());
   EXPECT_TRUE(testing::within_bound(track, decoded.track, options));
