@@ -22,18 +22,17 @@ constexpr std::uint64_t kPruned = std::numeric_limits<std::uint64_t>::max();
 // |v| below this is priced from ResidualPrice::whole (classes 0..5).
 constexpr std::int64_t kWholeTableLimit = 64;
 
-// int_cost_q8(model, v) from the model's class prices: the same sum of the same bit prices.
-template <class Table>
-inline std::uint32_t priced(const Table& t, const IntModel& model, std::int64_t v) {
+// int_cost_q8(model, v) from the model's whole-price table (ResidualPrice::whole): the
+// same sum of the same bit prices.
+inline std::uint32_t priced(const std::uint32_t* whole, const IntModel& model, std::int64_t v) {
   const std::uint64_t magnitude =
       v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
-  const int k = 63 - std::countl_zero(magnitude | 1);
-  if (k >= static_cast<int>(t.tail.size() / 2)) [[unlikely]]
+  if (magnitude >= static_cast<std::uint64_t>(kWholeTableLimit)) [[unlikely]]
     return int_cost_q8(model, v);
+  const auto k = static_cast<std::size_t>(63 - std::countl_zero(magnitude | 1));
   const auto nonzero = static_cast<std::size_t>(magnitude != 0);
   const auto top = static_cast<std::size_t>(((magnitude << 1) >> k) & 1);
-  return t.head[nonzero + static_cast<std::size_t>(v < 0)] +
-         t.tail[nonzero * (1 + 2 * static_cast<std::size_t>(k) + top)];
+  return whole[nonzero * (1 + 12 * static_cast<std::size_t>(v < 0) + 2 * k + top)];
 }
 
 std::int64_t rep_candidate(double value) {
@@ -215,33 +214,34 @@ std::uint32_t int_cost_floor_q8(const IntModel& model) {
 }
 
 void RegionSearch::make_prices(ResidualPrice& t, const IntModel& model) {
+  // int(v) (spec 5.3): [0] v == 0; [1 + 12 x negative + 2k + top] the nonzero and sign
+  // bits, the unary class bits, the top mantissa bit and the k - 1 bypass bits.
+  static_assert(std::int64_t{1} << kPricedClasses == kWholeTableLimit);
   t.fresh = true;
   const std::uint32_t nonzero = bit_cost_q8(model.nonzero, 1);
-  t.head = {0, nonzero + bit_cost_q8(model.negative, 0), nonzero + bit_cost_q8(model.negative, 1)};
-  t.tail[0] = bit_cost_q8(model.nonzero, 0);
-  const std::uint32_t sign = std::min(t.head[1], t.head[2]);
-  std::uint32_t floor = t.tail[0];
+  const std::uint32_t positive = nonzero + bit_cost_q8(model.negative, 0);
+  const std::uint32_t negative = nonzero + bit_cost_q8(model.negative, 1);
+  const std::uint32_t sign = std::min(positive, negative);
+  t.whole[0] = bit_cost_q8(model.nonzero, 0);
+  std::uint32_t floor = t.whole[0];
   std::uint32_t prefix = 0;  // the unary bits of the classes below k
   for (std::size_t k = 0; k < kPricedClasses; ++k) {
     const std::uint32_t unary = prefix + bit_cost_q8(model.more[k], 0);
-    if (k == 0) {
-      t.tail[1] = t.tail[2] = unary;
-    } else {
-      const auto bypass = static_cast<std::uint32_t>(k - 1) * kBypassCostQ8;
-      t.tail[1 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 0) + bypass;
-      t.tail[2 + 2 * k] = unary + bit_cost_q8(model.mantissa_top[k], 1) + bypass;
-    }
-    floor = std::min(floor, sign + std::min(t.tail[1 + 2 * k], t.tail[2 + 2 * k]));
+    const auto bypass = static_cast<std::uint32_t>(k == 0 ? 0 : k - 1) * kBypassCostQ8;
+    const std::uint32_t top0 =
+        k == 0 ? unary : unary + bit_cost_q8(model.mantissa_top[k], 0) + bypass;
+    const std::uint32_t top1 =
+        k == 0 ? unary : unary + bit_cost_q8(model.mantissa_top[k], 1) + bypass;
+    t.whole[1 + 2 * k] = positive + top0;
+    t.whole[2 + 2 * k] = positive + top1;
+    t.whole[13 + 2 * k] = negative + top0;
+    t.whole[14 + 2 * k] = negative + top1;
+    floor = std::min(floor, sign + std::min(top0, top1));
     prefix += bit_cost_q8(model.more[k], 1);
   }
   // The least price of the classes in the table; a larger class costs at least its unary
   // prefix, so only when that is still below are they walked (int_cost_floor_q8).
   t.floor = sign + prefix < floor ? int_cost_floor_q8(model) : floor;
-  static_assert(std::int64_t{1} << kPricedClasses == kWholeTableLimit);
-  t.whole[0] = t.tail[0];
-  for (std::size_t negative = 0; negative < 2; ++negative)
-    for (std::size_t c = 1; c <= 2 * kPricedClasses; ++c)
-      t.whole[c + 12 * negative] = t.head[1 + negative] + t.tail[c];
 }
 
 bool RegionSearch::vector_pricing_available() {
@@ -317,17 +317,23 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   mode_spatial_cost_ = coded_cost + (intra_ ? 0 : bit_cost_q8(models_->mode_temporal[mode_ctx], 0));
   mode_temporal_cost_ = coded_cost + bit_cost_q8(models_->mode_temporal[mode_ctx], 1);
 
-  count_ = 0;
-  sum_y2_ = 0;
-  prev_mask_ = 0;
-  all_have_prev_ = !intra_;
-  for (std::size_t j = 0; j < region_->faps.size(); ++j) {
-    const std::size_t i = fap_index(region_->faps[j]);
+  // Locals, stored at the end (a store through a member array may alias a member).
+  std::size_t count = 0;
+  double sum_y2 = 0;
+  std::uint32_t prev_mask = 0;
+  bool all_have_prev = !intra_;
+  const bool intra = intra_;
+  const std::vector<std::uint8_t>& index = region_->index;
+  std::array<std::uint32_t, kFapCount> spatial_fap_floor;
+  std::array<std::uint32_t, kFapCount> temporal_fap_floor;
+  for (std::size_t j = 0; j < index.size(); ++j) {
+    const std::size_t i = index[j];
     if (!(*in.mask)[i]) continue;
-    const std::size_t m = count_++;
+    const std::size_t m = count++;
     fap_j_[m] = j;
     fap_i_[m] = i;
-    y_[m] = (*in.scaled)[i];
+    const double y = (*in.scaled)[i];
+    y_[m] = y;
     step_[m] = params_->step[i];
     target_[m] = (*in.target)[i];
     const std::size_t slot = model_slot(i);
@@ -336,18 +342,23 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
     temporal_model_[m] = &state.models.residual[slot][1][ctx];
     ResidualPrice& spatial = prices_[slot][0][ctx];
     ResidualPrice& temporal = prices_[slot][1][ctx];
-    if (!spatial.fresh) make_prices(spatial, *spatial_model_[m]);
-    if (!temporal.fresh) make_prices(temporal, *temporal_model_[m]);
-    spatial_price_[m] = &spatial;
-    temporal_price_[m] = &temporal;
+    if (!spatial.fresh) make_prices(spatial, state.models.residual[slot][0][ctx]);
+    if (!temporal.fresh) make_prices(temporal, state.models.residual[slot][1][ctx]);
+    spatial_fap_floor[m] = spatial.floor;
+    temporal_fap_floor[m] = temporal.floor;
     spatial_whole_[m] = spatial.whole.data();
     temporal_whole_[m] = temporal.whole.data();
-    has_prev_[m] = !intra_ && state.prev_mask[i];
-    prev_mask_ |= static_cast<std::uint32_t>(has_prev_[m]) << (m & 31);
-    held_[m] = has_prev_[m] ? state.prev_level[i] + velocity(state, i) : 0;
-    all_have_prev_ = all_have_prev_ && has_prev_[m];
-    sum_y2_ += y_[m] * y_[m];
+    const bool has_prev = !intra && state.prev_mask[i];
+    has_prev_[m] = has_prev;
+    prev_mask |= static_cast<std::uint32_t>(has_prev) << (m & 31);
+    held_[m] = has_prev ? state.prev_level[i] + velocity(state, i) : 0;
+    all_have_prev = all_have_prev && has_prev;
+    sum_y2 += y * y;
   }
+  count_ = count;
+  sum_y2_ = sum_y2;
+  prev_mask_ = prev_mask;
+  all_have_prev_ = all_have_prev;
   full_mask_ = count_ == region_->faps.size();
   lanes_ = vector_pricing_ && count_ <= 8;
   lane_mask_ = (1u << (count_ & 15)) - 1;
@@ -356,9 +367,9 @@ void RegionSearch::gather(const CodingState& state, std::size_t k, const SearchI
   rep_memo_count_ = 0;
   spatial_floor_[count_] = 0;
   temporal_floor_[count_] = 0;
-  for (std::size_t m = count_; m-- > 0;) {
-    spatial_floor_[m] = spatial_floor_[m + 1] + spatial_price_[m]->floor;
-    temporal_floor_[m] = temporal_floor_[m + 1] + temporal_price_[m]->floor;
+  for (std::size_t m = count; m-- > 0;) {
+    spatial_floor_[m] = spatial_floor_[m + 1] + spatial_fap_floor[m];
+    temporal_floor_[m] = temporal_floor_[m + 1] + temporal_fap_floor[m];
   }
 }
 
@@ -426,7 +437,12 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
     const PatternTable& pattern = region_->patterns[static_cast<std::size_t>(cand.pattern)];
     cand.pattern_cost = pattern_index_cost_q8(*models_, *region_, prev_ctx, cand.pattern);
     cand.max_abs_ratio = max_abs_ratio_[k][static_cast<std::size_t>(cand.pattern)];
-    for (std::size_t m = 0; m < count_; ++m) cand.ratio[m] = pattern.ratio[fap_j_[m]];
+    if (full_mask_) {
+      cand.ratio = pattern.ratio.data();
+    } else {
+      for (std::size_t m = 0; m < count_; ++m) cand.own_ratio[m] = pattern.ratio[fap_j_[m]];
+      cand.ratio = cand.own_ratio.data();
+    }
 
     // Rep levels to try, each once, in a fixed order (ties go to the first).
     std::array<std::int64_t, kMaxReps> reps{};
@@ -444,13 +460,16 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
       for (double t : {0.25, 0.5, 0.75})
         reps[rep_count++] = rep_candidate(static_cast<double>(predicted_rep_) + t * gap);
     }
-    cand.rep_count = 0;
+    // Each level once, the first of equals kept: compared with every earlier one, a fixed
+    // count of tests (no branch on the levels).
+    std::size_t kept_reps = 0;
     for (std::size_t r = 0; r < rep_count; ++r) {
-      if (std::find(reps.begin(), reps.begin() + static_cast<long>(r), reps[r]) !=
-          reps.begin() + static_cast<long>(r))
-        continue;
-      cand.reps[cand.rep_count++] = reps[r];
+      bool seen = false;
+      for (std::size_t q = 0; q < kMaxReps; ++q) seen |= (q < r) & (reps[q] == reps[r]);
+      cand.reps[kept_reps] = reps[r];
+      kept_reps += !seen;
     }
+    cand.rep_count = kept_reps;
   }
 }
 
@@ -509,7 +528,7 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
     const std::int64_t v = target_[m] - round_in_range(cand.ratio[m] * rep_d);
     residual[m] = v;
     all_zero = all_zero && v == 0;
-    bits += priced(*spatial_price_[m], *spatial_model_[m], v);
+    bits += priced(spatial_whole_[m], *spatial_model_[m], v);
     if (bits + spatial_floor_[m + 1] >= limit && (!all_zero || !none_alive)) return kPruned;
   }
   if (all_zero) {
@@ -543,7 +562,7 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
                                         : round_in_range(cand.ratio[m] * rep_d);
     const std::int64_t v = target_[m] - prediction;
     residual[m] = v;
-    bits += priced(*temporal_price_[m], *temporal_model_[m], v);
+    bits += priced(temporal_whole_[m], *temporal_model_[m], v);
     if (bits + temporal_floor_[m + 1] >= limit) {
       if (held) held_bits_floor_ = std::max(held_bits_floor_, bits + temporal_floor_[m + 1] - head);
       return kPruned;
@@ -565,7 +584,7 @@ std::uint64_t RegionSearch::price_spatial_lanes(const Candidate& cand, std::int6
   if (none_total >= limit && head + spatial_floor_[0] >= limit) return kPruned;
   bool nonzero = false;
   const std::uint64_t bits =
-      spatial_lanes(cand.ratio.data(), target_.data(), lane_mask_, static_cast<double>(rep),
+      spatial_lanes(cand.ratio, target_.data(), lane_mask_, static_cast<double>(rep),
                     spatial_whole_.data(), spatial_model_.data(), residual, nonzero);
   mode = nonzero ? wire::kResidualSpatial : wire::kResidualNone;
   const std::uint64_t cost = nonzero ? head + bits : none_total;
@@ -588,7 +607,7 @@ std::uint64_t RegionSearch::price_temporal_lanes(const Candidate& cand, std::int
     return head + held_bits_;
   }
   const std::uint64_t bits =
-      temporal_lanes(cand.ratio.data(), target_.data(), held_.data(), lane_mask_, prev_mask_,
+      temporal_lanes(cand.ratio, target_.data(), held_.data(), lane_mask_, prev_mask_,
                      static_cast<double>(rep), static_cast<double>(rep - prev_rep_),
                      temporal_whole_.data(), temporal_model_.data(), residual);
   if (held) {
@@ -615,7 +634,8 @@ void RegionSearch::screen_items() {
   // Every (candidate, rep, mode class) is an item with a fixed index. Its residual bits are
   // estimated from the residual energy in steps^2, which the pattern sums give without a
   // pass over the FAPs, priced as a Gaussian (0.5 log2(2 pi e var) bits per FAP).
-  first_item_ = SIZE_MAX;
+  // Locals, stored at the end: the stores to the byte arrays below may alias any member.
+  std::size_t first_item = SIZE_MAX;
   double first_estimate = std::numeric_limits<double>::infinity();
   std::array<double, kMaxItems>& estimate_q8 = estimate_q8_;  // read for valid pairs only
   const double per_fap = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
@@ -677,7 +697,7 @@ void RegionSearch::screen_items() {
       // is cheaper is what a branch would mispredict.
       const bool spatial_less = estimate_q8[item] < first_estimate;
       first_estimate = spatial_less ? estimate_q8[item] : first_estimate;
-      first_item_ = spatial_less ? item : first_item_;
+      first_item = spatial_less ? item : first_item;
       if (intra_) continue;
       const double motion_d = static_cast<double>(rep - prev_rep_);
       const double temporal_energy = d2 - 2 * motion_d * rd + motion_d * motion_d * den_held +
@@ -686,27 +706,30 @@ void RegionSearch::screen_items() {
                               residual_q8(temporal_energy);
       const bool temporal_less = estimate_q8[item + 1] < first_estimate;
       first_estimate = temporal_less ? estimate_q8[item + 1] : first_estimate;
-      first_item_ = temporal_less ? item + 1 : first_item_;
+      first_item = temporal_less ? item + 1 : first_item;
     }
   }
   // Items estimated far above the cheapest estimate are not priced at all. The others are
   // listed in index order (appended by selects, not branches).
-  allowed_count_ = 0;
+  std::size_t allowed_count = 0;
   const double bar = first_estimate + kScreenMarginQ8;
+  const bool intra = intra_;
   for (std::size_t c = 0; c < cand_count_; ++c) {
     for (std::size_t r = 0; r < cand_[c].rep_count; ++r) {
       const std::size_t pair = c * kMaxReps + r;
       if (!pair_valid_[pair]) continue;
       const bool spatial = estimate_q8[2 * pair] <= bar;
-      const bool temporal = !intra_ && estimate_q8[2 * pair + 1] <= bar;
+      const bool temporal = !intra && estimate_q8[2 * pair + 1] <= bar;
       item_allowed_[2 * pair] = spatial;
       item_allowed_[2 * pair + 1] = temporal;
-      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair);
-      allowed_count_ += spatial;
-      allowed_[allowed_count_] = static_cast<std::uint8_t>(2 * pair + 1);
-      allowed_count_ += temporal;
+      allowed_[allowed_count] = static_cast<std::uint8_t>(2 * pair);
+      allowed_count += spatial;
+      allowed_[allowed_count] = static_cast<std::uint8_t>(2 * pair + 1);
+      allowed_count += temporal;
     }
   }
+  allowed_count_ = allowed_count;
+  first_item_ = first_item;
 }
 
 RegionDecision RegionSearch::choose_bounded(std::array<std::int64_t, kFapCount>& coded) {
@@ -795,13 +818,13 @@ RegionDecision RegionSearch::choose_in_order(std::array<std::int64_t, kFapCount>
         spatial[m] = target_[m] - prediction;
         all_zero = all_zero && spatial[m] == 0;
         if (spatial_bits < budget)
-          spatial_bits += priced(*spatial_price_[m], *spatial_model_[m], spatial[m]);
+          spatial_bits += priced(spatial_whole_[m], *spatial_model_[m], spatial[m]);
         if (intra_) continue;
         temporal[m] =
             target_[m] -
             (has_prev_[m] ? held_[m] + round_in_range(cand.ratio[m] * motion_d) : prediction);
         if (temporal_bits < budget)
-          temporal_bits += priced(*temporal_price_[m], *temporal_model_[m], temporal[m]);
+          temporal_bits += priced(temporal_whole_[m], *temporal_model_[m], temporal[m]);
       }
       if (dropped) continue;
       const std::uint64_t first_cost =

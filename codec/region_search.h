@@ -77,8 +77,11 @@ class RegionSearch {
     std::array<std::int64_t, kMaxReps> reps{};
     std::size_t rep_count = 0;
     std::uint32_t pattern_cost = 0;
-    std::array<double, kFapCount> ratio{};  // per masked FAP, in gather order
-    double max_abs_ratio = 0;               // over the masked FAPs
+    // Per masked FAP, in gather order: the pattern's own ratios when every FAP of the
+    // region is masked, else those gathered into own_ratio.
+    const double* ratio = nullptr;
+    std::array<double, kFapCount> own_ratio{};
+    double max_abs_ratio = 0;  // over the masked FAPs
   };
 
   // Gathers the masked FAPs of region k, then the patterns and rep levels worth pricing.
@@ -115,12 +118,8 @@ class RegionSearch {
   struct ResidualPrice {
     bool fresh = false;  // made from the model as it is now
     std::uint32_t floor = 0;
-    // head[nonzero + negative]: 0 for v == 0, else the nonzero and sign bits.
-    std::array<std::uint32_t, 3> head{};
-    // tail[0]: v == 0; tail[1 + 2k + top mantissa bit]: the class bits of class k.
-    std::array<std::uint32_t, 1 + 2 * kPricedClasses> tail{};
-    // The whole price by one index, for the vector kernels: [0] v == 0, [1 + 12 x negative
-    // + 2k + top] head + tail of a nonzero v of class k < kPricedClasses.
+    // The whole price by one index: [0] v == 0, [1 + 12 x negative + 2k + top mantissa bit]
+    // a nonzero v of class k < kPricedClasses.
     alignas(64) std::array<std::uint32_t, 32> whole{};
   };
   static void make_prices(ResidualPrice& t, const IntModel& model);
@@ -168,8 +167,6 @@ class RegionSearch {
   std::array<bool, kFapCount> has_prev_{};
   std::array<const IntModel*, kFapCount> spatial_model_{};
   std::array<const IntModel*, kFapCount> temporal_model_{};
-  std::array<const ResidualPrice*, kFapCount> spatial_price_{};
-  std::array<const ResidualPrice*, kFapCount> temporal_price_{};
   std::array<const std::uint32_t*, kFapCount> spatial_whole_{};  // ResidualPrice::whole
   std::array<const std::uint32_t*, kFapCount> temporal_whole_{};
   std::uint32_t lane_mask_ = 0;  // bit m: masked FAP m (m < 8)
