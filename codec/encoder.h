@@ -11,8 +11,71 @@
 #include <vector>
 
 #include "codec/codec.h"
+#include "codec/int_coder.h"
+#include "codec/range_coder.h"
 #include "core/frame.h"
 #include "patterns/codebook.h"
+
+namespace fapx::codec {
+
+struct CodingParams;
+struct CodingState;
+struct FrameSyntax;
+struct ElementTally;
+
+// The encoder's own range coder: RangeEncoder's arithmetic (codec/range_coder.h), so the
+// same bytes and the same tell_q8() after the same symbols, written for encoding alone: the
+// coded bit selects the new interval, it is not branched on (a mispredicted branch per
+// uncertain bin). Held to RangeEncoder and encode_int by tests/codec/search_test.cpp.
+class FrameEncoder {
+ public:
+  explicit FrameEncoder(std::vector<std::uint8_t>& out) : out_(&out) {}
+  [[gnu::always_inline]] void encode(BitModel& model, int bit) {
+    const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
+    const std::uint32_t one = 0u - static_cast<std::uint32_t>(bit != 0);
+    low_ += bound & one;
+    range_ = bound + ((range_ - bound - bound) & one);  // range - bound for a 1 (mod 2^32)
+    model.update_masked(one);
+    normalize();
+  }
+  [[gnu::always_inline]] void encode_bypass(int bit) {
+    range_ >>= 1;
+    low_ += range_ & (0u - static_cast<std::uint32_t>(bit != 0));
+    normalize();
+  }
+  // encode_int(rc, model, value) of int_coder.h.
+  void encode_int(IntModel& model, std::int64_t value);
+  std::uint64_t tell_q8() const { return (8 * shifts_ + 32) * 256 - log2_q8(range_); }
+  // RangeEncoder::finish(): the shortest ending that decodes to the same symbols.
+  void finish();
+
+ private:
+  void normalize() {
+    while (range_ < wire::kTopValue) {
+      range_ <<= 8;
+      ++shifts_;
+      shift_low();
+    }
+  }
+  void shift_low();
+
+  std::vector<std::uint8_t>* out_;
+  std::size_t start_size_ = out_->size();
+  std::uint64_t low_ = 0;
+  std::uint32_t range_ = 0xFFFFFFFFu;
+  std::uint8_t cache_ = 0;
+  std::uint64_t cache_size_ = 1;
+  std::uint64_t shifts_ = 0;
+  bool first_byte_ = true;
+};
+
+// frame() written by a FrameEncoder: what code_frame(EncodeSide{rc}, params, state, frame,
+// tally) does (the bytes, the models and state it changes, the tally), for the encoder
+// alone; frame is only read.
+void write_frame(FrameEncoder& coder, const CodingParams& params, CodingState& state,
+                 const FrameSyntax& frame, ElementTally& tally);
+
+}  // namespace fapx::codec
 
 namespace fapx {
 
@@ -50,6 +113,9 @@ class StreamEncoder {
   // Tests: let the region search use its AVX-512 kernels where the processor has them
   // (default true) or price FAP by FAP (RegionSearch::set_vector_pricing). Same streams.
   void set_vector_pricing(bool on);
+  // Tests: code the frames with code_frame<EncodeSide> over RangeEncoder (the shared
+  // syntax) instead of write_frame over FrameEncoder (default false). Same bytes.
+  void set_reference_syntax(bool on);
   const StreamStats& stats() const;
 
  private:

@@ -411,17 +411,23 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
   projection_errors(projection_num_.data(), den_of,
                     full_mask_ ? stride : static_cast<std::size_t>(n), sum_y2_,
                     projection_error_.data());
-  for (int p = 0; p < n; ++p) {
-    const auto pu = static_cast<std::size_t>(p);
-    // rep = num / den is divided out only for the patterns kept (below).
-    const Projection proj{p, projection_error_[pu], projection_num_[pu], den_of[pu]};
-    if (kept < 2) {
-      best[kept++] = proj;
-      if (kept == 2 && best[1].error < best[0].error) std::swap(best[0], best[1]);
-    } else if (proj.error < best[1].error) {
-      best[1] = proj;
-      if (best[1].error < best[0].error) std::swap(best[0], best[1]);
+  // The two of least error, the first of equals ahead, kept as indices by selects (which
+  // pattern is better is what a branch would mispredict). rep = num / den is divided out
+  // only for the patterns kept (below).
+  if (n >= 2) {
+    const double* error = projection_error_.data();
+    std::size_t first = error[1] < error[0] ? 1 : 0;
+    std::size_t second = 1 - first;
+    for (std::size_t p = 2; p < static_cast<std::size_t>(n); ++p) {
+      const bool below_first = error[p] < error[first];
+      const bool below_second = error[p] < error[second];
+      second = below_first ? first : below_second ? p : second;
+      first = below_first ? p : first;
     }
+    for (const std::size_t p : {first, second})
+      best[kept++] = Projection{static_cast<int>(p), error[p], projection_num_[p], den_of[p]};
+  } else if (n == 1) {
+    best[kept++] = Projection{0, projection_error_[0], projection_num_[0], den_of[0]};
   }
   // The previous pattern too: switching costs bits.
   if (prev_pattern_ >= 0 && kept > 0 && best[0].pattern != prev_pattern_ &&
