@@ -17,18 +17,26 @@ namespace fapx::codec {
 
 void FrameEncoder::encode_int(IntModel& model, std::int64_t value) {
   // encode_int() of int_coder.h over this coder.
-  encode(model.nonzero, value != 0);
-  if (value == 0) return;
-  encode(model.negative, value < 0);
-  const std::uint64_t magnitude =
-      value < 0 ? 0 - static_cast<std::uint64_t>(value) : static_cast<std::uint64_t>(value);
-  const int k = magnitude_class(magnitude);
-  for (int j = 0; j < k; ++j) encode(model.more[static_cast<std::size_t>(class_context(j))], 1);
-  if (k < wire::kMaxIntClass) encode(model.more[static_cast<std::size_t>(class_context(k))], 0);
-  if (k == 0) return;
-  encode(model.mantissa_top[static_cast<std::size_t>(class_context(k))],
-         static_cast<int>((magnitude >> (k - 1)) & 1));
-  for (int j = k - 2; j >= 0; --j) encode_bypass(static_cast<int>((magnitude >> j) & 1));
+  Interval s{low_, range_};
+  code_bin(s, model.nonzero, 0u - static_cast<std::uint32_t>(value != 0));
+  if (value != 0) {
+    code_bin(s, model.negative, 0u - static_cast<std::uint32_t>(value < 0));
+    const std::uint64_t magnitude =
+        value < 0 ? 0 - static_cast<std::uint64_t>(value) : static_cast<std::uint64_t>(value);
+    const int k = magnitude_class(magnitude);
+    for (int j = 0; j < k; ++j)
+      code_bin(s, model.more[static_cast<std::size_t>(class_context(j))], ~0u);
+    if (k < wire::kMaxIntClass)
+      code_bin(s, model.more[static_cast<std::size_t>(class_context(k))], 0);
+    if (k > 0) {
+      code_bin(s, model.mantissa_top[static_cast<std::size_t>(class_context(k))],
+               0u - static_cast<std::uint32_t>((magnitude >> (k - 1)) & 1));
+      for (int j = k - 2; j >= 0; --j)
+        code_bypass(s, 0u - static_cast<std::uint32_t>((magnitude >> j) & 1));
+    }
+  }
+  low_ = s.low;
+  range_ = s.range;
 }
 
 void FrameEncoder::shift_low() {

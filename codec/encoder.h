@@ -31,17 +31,16 @@ class FrameEncoder {
  public:
   explicit FrameEncoder(std::vector<std::uint8_t>& out) : out_(&out) {}
   [[gnu::always_inline]] void encode(BitModel& model, int bit) {
-    const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
-    const std::uint32_t one = 0u - static_cast<std::uint32_t>(bit != 0);
-    low_ += bound & one;
-    range_ = bound + ((range_ - bound - bound) & one);  // range - bound for a 1 (mod 2^32)
-    model.update_masked(one);
-    normalize();
+    Interval s{low_, range_};
+    code_bin(s, model, 0u - static_cast<std::uint32_t>(bit != 0));
+    low_ = s.low;
+    range_ = s.range;
   }
   [[gnu::always_inline]] void encode_bypass(int bit) {
-    range_ >>= 1;
-    low_ += range_ & (0u - static_cast<std::uint32_t>(bit != 0));
-    normalize();
+    Interval s{low_, range_};
+    code_bypass(s, 0u - static_cast<std::uint32_t>(bit != 0));
+    low_ = s.low;
+    range_ = s.range;
   }
   // encode_int(rc, model, value) of int_coder.h.
   void encode_int(IntModel& model, std::int64_t value);
@@ -50,6 +49,33 @@ class FrameEncoder {
   void finish();
 
  private:
+  // The coder's interval, as locals of the caller: passed by value where bytes may be
+  // written (renormalize), it stays in registers between the bins of an integer.
+  struct Interval {
+    std::uint64_t low;
+    std::uint32_t range;
+  };
+  // A bin with its bit as a mask (all ones: 1).
+  [[gnu::always_inline]] void code_bin(Interval& s, BitModel& model, std::uint32_t one) {
+    const std::uint32_t bound = (s.range >> wire::kProbBits) * model.p0;
+    s.low += bound & one;
+    s.range = bound + ((s.range - bound - bound) & one);  // range - bound for a 1 (mod 2^32)
+    model.update_masked(one);
+    if (s.range < wire::kTopValue) [[unlikely]]
+      s = renormalize(s);
+  }
+  [[gnu::always_inline]] void code_bypass(Interval& s, std::uint32_t one) {
+    s.range >>= 1;
+    s.low += s.range & one;
+    if (s.range < wire::kTopValue) [[unlikely]]
+      s = renormalize(s);
+  }
+  [[gnu::noinline]] Interval renormalize(Interval s) {
+    low_ = s.low;
+    range_ = s.range;
+    normalize();
+    return Interval{low_, range_};
+  }
   void normalize() {
     while (range_ < wire::kTopValue) {
       range_ <<= 8;

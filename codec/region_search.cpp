@@ -418,11 +418,16 @@ void RegionSearch::make_candidates(std::size_t k, const SearchInput& in) {
     const double* error = projection_error_.data();
     std::size_t first = error[1] < error[0] ? 1 : 0;
     std::size_t second = 1 - first;
+    double first_error = error[first];  // in registers: no load in the chain of selects
+    double second_error = error[second];
     for (std::size_t p = 2; p < static_cast<std::size_t>(n); ++p) {
-      const bool below_first = error[p] < error[first];
-      const bool below_second = error[p] < error[second];
+      const double e = error[p];
+      const bool below_first = e < first_error;
+      const bool below_second = e < second_error;
       second = below_first ? first : below_second ? p : second;
+      second_error = below_first ? first_error : below_second ? e : second_error;
       first = below_first ? p : first;
+      first_error = below_first ? e : first_error;
     }
     for (const std::size_t p : {first, second})
       best[kept++] = Projection{static_cast<int>(p), error[p], projection_num_[p], den_of[p]};
