@@ -12,6 +12,9 @@
 // stream encoded once (not timed) and decoded REPEATS times (default 10) without and with
 // the per-element bit accounting; for profiling the decoder alone (`perf record
 // build/bench/codec/codec_speed --decode-only`).
+// codec_speed --encode-only [FRAMES] [REPEATS]: the four rows of the 68-FAP tracks, each
+// encoded REPEATS times (default 5), the fastest and the mean printed with the stream's
+// CRC-32 (single encodes vary too much on a shared machine to compare builds).
 // codec_speed --lanes [FRAMES] [REPEATS]: the packet lanes alone (codec/packet_lanes.h, 16
 // packets at a time: syntax and levels), per frame, against the one-packet decoder's
 // decode_frame(), reconstruct_levels(), advance_state() and levels_to_fapu().
@@ -284,6 +287,25 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
       n / counted.fastest, n * repeats / counted.total, complete ? "" : "  FRAME COUNT MISMATCH");
 }
 
+// The encoder alone, `repeats` times.
+void encode_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
+                 int repeats) {
+  double fastest = 0;
+  double total = 0;
+  unsigned long crc = 0;
+  for (int r = 0; r < repeats; ++r) {
+    double s = 0;
+    const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &s);
+    crc = crc32(0, stream.data(), static_cast<uInt>(stream.size()));
+    total += s;
+    if (r == 0 || s < fastest) fastest = s;
+  }
+  const double n = static_cast<double>(track.size());
+  std::printf("%-9s %-14s %8zu frames, crc %08lx: encode %9.0f frames/s fastest, %9.0f mean\n",
+              name, patterns_only ? "patterns-only" : "Q=1", track.size(), crc, n / fastest,
+              n * repeats / total);
+}
+
 // Every packet of the stream decoded to levels in FAPU, by the lanes and one by one (no
 // stream parsing, no output), fastest of `repeats` runs each, in ns per frame.
 void lanes_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
@@ -393,6 +415,7 @@ void for_each_68_fap_row(long frames, Row row) {
 constexpr const char* kUsage =
     "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
     "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
+    "       codec_speed --encode-only [FRAMES [REPEATS]]   encoding alone (default 50000 5)\n"
     "       codec_speed --lanes [FRAMES [REPEATS]]         the packet lanes alone (default 50000 "
     "10)\n"
     "       codec_speed --coder                 the integer coder alone\n";
@@ -427,6 +450,15 @@ int main(int argc, char** argv) {
     std::printf("codec_speed --decode-only: thread CPU time, all 68 FAPs, default codebook\n");
     for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
       decode_only(name, track, patterns_only, repeats);
+    });
+    return 0;
+  }
+  if (argc > 1 && std::string_view(argv[1]) == "--encode-only") {
+    const long frames = count_argument(argc, argv, 2, 50000);
+    const int repeats = static_cast<int>(count_argument(argc, argv, 3, 5));
+    std::printf("codec_speed --encode-only: thread CPU time, all 68 FAPs, default codebook\n");
+    for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
+      encode_only(name, track, patterns_only, repeats);
     });
     return 0;
   }
