@@ -306,6 +306,19 @@ FAPX_LANES_INLINE __mmask16 bin_at(Lanes& c, __mmask16 act, const Rows& r, std::
   return bin_rows<4>(c, act, r, offset);
 }
 
+// A bin whose lanes' models are all over the place (a pattern-tree node, an integer's top
+// mantissa bit): gathered and scattered, without looking for shared rows (measured: 11-15%
+// less time per frame at Q=1). The caller has topped up the byte buffer.
+FAPX_LANES_INLINE __mmask16 bin_scattered(Lanes& c, __mmask16 act, __m512i index) {
+  act &= c.alive;
+  if (!act) return 0;
+  const __m512i at = _mm512_add_epi32(_mm512_slli_epi32(index, 4), lane_ids());
+  __m512i w = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), act, at, c.models, 4);
+  const __mmask16 one = bin_word(c, act, w);
+  _mm512_mask_i32scatter_epi32(c.models, act, at, w, 4);
+  return one;
+}
+
 // A bin of its own (not in an integer): the byte buffer is topped up first.
 FAPX_LANES_INLINE __mmask16 bin(Lanes& c, __mmask16 act, __m512i index) {
   if (!(act & c.alive)) return 0;
@@ -358,7 +371,7 @@ FAPX_LANES_INLINE __mmask16 top_bin(Lanes& c, __mmask16 act, __m512i index) {
   if constexpr (Once) {
     return bin_once(c, act, index);
   } else {
-    return bin(c, act, index);
+    return bin_scattered(c, act, index);
   }
 }
 
@@ -588,13 +601,14 @@ FAPX_LANES_TARGET void run_lanes(Lanes& caller, const LaneJob& job) {
             splat(l.pattern_tree[k]),
             _mm512_slli_epi32(_mm512_add_epi32(prev_pattern[k], one), static_cast<unsigned>(bits)));
         const __m512i n = _mm512_set1_epi32(plan.patterns);
+        refill(c);  // once for the tree (a lane short of bytes is given back, shift_in())
         for (int depth = 0; depth < bits; ++depth) {
           const int remaining = bits - depth - 1;
           const __m512i widened = _mm512_slli_epi32(
               _mm512_or_si512(_mm512_slli_epi32(value, 1), one), static_cast<unsigned>(remaining));
           const __mmask16 open = c.alive & _mm512_cmplt_epi32_mask(widened, n);
           const __m512i node = _mm512_or_si512(_mm512_set1_epi32(1 << depth), value);
-          const __mmask16 b = bin(c, open, _mm512_add_epi32(row, node));
+          const __mmask16 b = bin_scattered(c, open, _mm512_add_epi32(row, node));
           value = _mm512_mask_or_epi32(_mm512_slli_epi32(value, 1), b, _mm512_slli_epi32(value, 1),
                                        one);
         }

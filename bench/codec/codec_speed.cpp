@@ -1,23 +1,22 @@
 // codec_speed [FRAMES] [REPEATS]: encode and decode speed on one core, on a long generated
 // track of all 68 FAPs (smooth motion plus tracking noise, integer FAPU values, FAPs 1 and 2
 // too), with the default codebook at Q = 1 and patterns-only. Targets (issue 4): decode
-// >= 1,000,000 frames/s, encode >= 100,000 frames/s. Decoding is timed REPEATS times
-// (default 3) and the fastest run is reported: on a shared machine the others' load slows
-// a run down (caches, the sibling hyperthread), never speeds it up.
-// Two more rows, for comparison only: the real Xface tracks (48 FAPs) back to back.
-// codec_speed --coder: the integer coder alone (spec/bitstream.md 5.3), nanoseconds per
-// decoded integer on two generated sources, over one range decoder and over two and four
-// independent ones interleaved (what a format with several coders per packet would gain).
-// codec_speed --decode-only [FRAMES] [REPEATS]: the four rows of the 68-FAP tracks, each
-// stream encoded once (not timed) and decoded REPEATS times (default 10) without and with
-// the per-element bit accounting; for profiling the decoder alone (`perf record
-// build/bench/codec/codec_speed --decode-only`).
-// codec_speed --encode-only [FRAMES] [REPEATS]: the four rows of the 68-FAP tracks, each
-// encoded REPEATS times (default 5), the fastest and the mean printed with the stream's
-// CRC-32 (single encodes vary too much on a shared machine to compare builds).
-// codec_speed --lanes [FRAMES] [REPEATS]: the packet lanes alone (codec/packet_lanes.h, 16
-// packets at a time: syntax and levels), per frame, against the one-packet decoder's
-// decode_frame(), reconstruct_levels(), advance_state() and levels_to_fapu().
+// >= 1,000,000 frames/s, encode >= 100,000 frames/s. Decoding (as `fapx decode` does it:
+// no per-element bit accounting, whole files in packet lanes where the processor has
+// AVX-512) is timed REPEATS times (default 3) and the fastest run is reported: on a shared machine
+// the others' load slows a run down (caches, the sibling hyperthread), never speeds it up. Two more
+// rows, for comparison only: the real Xface tracks (48 FAPs) back to back. codec_speed --coder: the
+// integer coder alone (spec/bitstream.md 5.3), nanoseconds per decoded integer on two generated
+// sources, over one range decoder and over two and four independent ones interleaved (what a format
+// with several coders per packet would gain). codec_speed --decode-only [FRAMES] [REPEATS]: the
+// four rows of the 68-FAP tracks, each stream encoded once (not timed) and decoded REPEATS times
+// (default 10) without and with the per-element bit accounting; for profiling the decoder alone
+// (`perf record build/bench/codec/codec_speed --decode-only`). codec_speed --encode-only [FRAMES]
+// [REPEATS]: the four rows of the 68-FAP tracks, each encoded REPEATS times (default 5), the
+// fastest and the mean printed with the stream's CRC-32 (single encodes vary too much on a shared
+// machine to compare builds). codec_speed --lanes [FRAMES] [REPEATS]: the packet lanes alone
+// (codec/packet_lanes.h, 16 packets at a time: syntax and levels), per frame, against the
+// one-packet decoder's decode_frame(), reconstruct_levels(), advance_state() and levels_to_fapu().
 #include <time.h>
 #include <zlib.h>
 
@@ -161,7 +160,8 @@ void run(const char* name, const std::vector<fapx::FapFrame>& track, bool patter
          int repeats) {
   double encode_s = 0;
   const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &encode_s);
-  const DecodeTimes decoded = time_decoding(stream, repeats);
+  // As `fapx decode` and the player decode: without per-element bit accounting.
+  const DecodeTimes decoded = time_decoding(stream, repeats, false);
   const double decode_s = decoded.fastest;
   const double n = static_cast<double>(track.size());
   // The CRC-32 of the stream: a change meant to keep the encoder's choices shows here.
