@@ -39,39 +39,6 @@ void FrameEncoder::encode_int(IntModel& model, std::int64_t value) {
   range_ = s.range;
 }
 
-void FrameEncoder::shift_low() {
-  // RangeEncoder::shift_low(): the carry reaches the pending 0xFF bytes.
-  if (static_cast<std::uint32_t>(low_) < 0xFF000000u || (low_ >> 32) != 0) {
-    const auto carry = static_cast<std::uint8_t>(low_ >> 32);
-    std::uint8_t pending = cache_;
-    do {
-      const auto byte = static_cast<std::uint8_t>(pending + carry);
-      // The first byte is always 0 (the interval starts inside [0, 1)): not written.
-      if (!first_byte_) out_->push_back(byte);
-      first_byte_ = false;
-      pending = 0xFF;
-    } while (--cache_size_ != 0);
-    cache_ = static_cast<std::uint8_t>(low_ >> 24);
-  }
-  ++cache_size_;
-  low_ = (low_ & 0x00FFFFFFu) << 8;
-}
-
-void FrameEncoder::finish() {
-  // The value in [low, low + range) with the most trailing zero bits.
-  for (int k = 32; k >= 0; --k) {
-    const std::uint64_t unit = std::uint64_t{1} << k;
-    const std::uint64_t value = (low_ + unit - 1) & ~(unit - 1);
-    if (value >= low_ && value < low_ + range_) {
-      low_ = value;
-      break;
-    }
-  }
-  for (int i = 0; i < 5; ++i) shift_low();
-  // Trailing zeros are implied: the decoder reads zeros past the end.
-  while (out_->size() > start_size_ && out_->back() == 0) out_->pop_back();
-}
-
 namespace {
 
 // code_pattern_index()'s Side: the bins of the pattern tree.

@@ -29,7 +29,7 @@ struct ElementTally;
 // uncertain bin). Held to RangeEncoder and encode_int by tests/codec/search_test.cpp.
 class FrameEncoder {
  public:
-  explicit FrameEncoder(std::vector<std::uint8_t>& out) : out_(&out) {}
+  explicit FrameEncoder(std::vector<std::uint8_t>& out) : bytes_(out) {}
   [[gnu::always_inline]] void encode(BitModel& model, int bit) {
     Interval s{low_, range_};
     code_bin(s, model, 0u - static_cast<std::uint32_t>(bit != 0));
@@ -46,7 +46,7 @@ class FrameEncoder {
   void encode_int(IntModel& model, std::int64_t value);
   std::uint64_t tell_q8() const { return (8 * shifts_ + 32) * 256 - log2_q8(range_); }
   // RangeEncoder::finish(): the shortest ending that decodes to the same symbols.
-  void finish();
+  void finish() { bytes_.finish(low_, range_); }
 
  private:
   // The coder's interval, as locals of the caller: passed by value where bytes may be
@@ -80,19 +80,14 @@ class FrameEncoder {
     while (range_ < wire::kTopValue) {
       range_ <<= 8;
       ++shifts_;
-      shift_low();
+      bytes_.shift_low(low_);
     }
   }
-  void shift_low();
 
-  std::vector<std::uint8_t>* out_;
-  std::size_t start_size_ = out_->size();
+  CarryWriter bytes_;  // RangeEncoder's byte side
   std::uint64_t low_ = 0;
   std::uint32_t range_ = 0xFFFFFFFFu;
-  std::uint8_t cache_ = 0;
-  std::uint64_t cache_size_ = 1;
   std::uint64_t shifts_ = 0;
-  bool first_byte_ = true;
 };
 
 // frame() written by a FrameEncoder: what code_frame(EncodeSide{rc}, params, state, frame,

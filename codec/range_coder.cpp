@@ -32,31 +32,33 @@ std::array<std::uint16_t, 256> make_mantissa_log_table() {
   return t;
 }
 
-void RangeEncoder::shift_low() {
-  if (static_cast<std::uint32_t>(low_) < 0xFF000000u || (low_ >> 32) != 0) {
-    const auto carry = static_cast<std::uint8_t>(low_ >> 32);
+void CarryWriter::shift_low(std::uint64_t& low) {
+  if (static_cast<std::uint32_t>(low) < 0xFF000000u || (low >> 32) != 0) {
+    const auto carry = static_cast<std::uint8_t>(low >> 32);
     std::uint8_t pending = cache_;
     do {
-      emit(static_cast<std::uint8_t>(pending + carry));
+      const auto byte = static_cast<std::uint8_t>(pending + carry);
+      if (!first_byte_) out_->push_back(byte);
+      first_byte_ = false;
       pending = 0xFF;
     } while (--cache_size_ != 0);
-    cache_ = static_cast<std::uint8_t>(low_ >> 24);
+    cache_ = static_cast<std::uint8_t>(low >> 24);
   }
   ++cache_size_;
-  low_ = (low_ & 0x00FFFFFFu) << 8;
+  low = (low & 0x00FFFFFFu) << 8;
 }
 
-void RangeEncoder::finish() {
+void CarryWriter::finish(std::uint64_t low, std::uint32_t range) {
   // Pick the value in [low, low + range) with the most trailing zero bits.
   for (int k = 32; k >= 0; --k) {
     const std::uint64_t unit = std::uint64_t{1} << k;
-    const std::uint64_t value = (low_ + unit - 1) & ~(unit - 1);
-    if (value >= low_ && value < low_ + range_) {
-      low_ = value;
+    const std::uint64_t value = (low + unit - 1) & ~(unit - 1);
+    if (value >= low && value < low + range) {
+      low = value;
       break;
     }
   }
-  for (int i = 0; i < 5; ++i) shift_low();
+  for (int i = 0; i < 5; ++i) shift_low(low);
   // Trailing zeros are implied: the decoder reads zeros past the end.
   while (out_->size() > start_size_ && out_->back() == 0) out_->pop_back();
 }

@@ -73,9 +73,32 @@ inline std::uint32_t log2_q8(std::uint32_t range) {
   return static_cast<std::uint32_t>(exponent) * 256 + kMantissaLog[mantissa];
 }
 
+// The byte side of the range encoder (LZMA's scheme, spec 5.2): the top byte of the 33-bit
+// low with its carry, held back as a cached byte and a run of 0xFF bytes until the carry
+// is known; and the shortest ending. RangeEncoder and the encoder's FrameEncoder
+// (codec/encoder.h) both write through it.
+class CarryWriter {
+ public:
+  explicit CarryWriter(std::vector<std::uint8_t>& out) : out_(&out), start_size_(out.size()) {}
+  // Moves the top byte of low out (after a renormalisation's range <<= 8).
+  void shift_low(std::uint64_t& low);
+  // Ends the payload for the interval [low, low + range): the shortest byte string that
+  // decodes to the same symbols when the decoder reads zeros past its end.
+  void finish(std::uint64_t low, std::uint32_t range);
+
+ private:
+  std::vector<std::uint8_t>* out_;
+  std::size_t start_size_ = 0;
+  std::uint8_t cache_ = 0;
+  std::uint64_t cache_size_ = 1;
+  // The first byte of a payload is always 0 (the interval starts inside [0, 1)): the
+  // decoder does not need it, so it is not written.
+  bool first_byte_ = true;
+};
+
 class RangeEncoder {
  public:
-  explicit RangeEncoder(std::vector<std::uint8_t>& out) : out_(&out), start_size_(out.size()) {}
+  explicit RangeEncoder(std::vector<std::uint8_t>& out) : bytes_(out) {}
 
   void encode(BitModel& model, int bit) {
     const std::uint32_t bound = (range_ >> wire::kProbBits) * model.p0;
@@ -97,35 +120,20 @@ class RangeEncoder {
   std::uint64_t tell_q8() const { return (8 * shifts_ + 32) * 256 - log2_q8(range_); }
   // Ends the payload: the shortest byte string that decodes to the same symbols when the
   // decoder reads zeros past its end.
-  void finish();
+  void finish() { bytes_.finish(low_, range_); }
 
  private:
   void normalize() {
     while (range_ < wire::kTopValue) {
       range_ <<= 8;
       ++shifts_;
-      shift_low();
+      bytes_.shift_low(low_);
     }
   }
-  void shift_low();
-  void emit(std::uint8_t byte) {
-    // The first byte of this coder is always 0 (the interval starts inside [0, 1)):
-    // the decoder does not need it.
-    if (first_byte_) {
-      first_byte_ = false;
-      return;
-    }
-    out_->push_back(byte);
-  }
-
-  std::vector<std::uint8_t>* out_;
-  std::size_t start_size_ = 0;
+  CarryWriter bytes_;
   std::uint64_t low_ = 0;
   std::uint32_t range_ = 0xFFFFFFFFu;
-  std::uint8_t cache_ = 0;
-  std::uint64_t cache_size_ = 1;
   std::uint64_t shifts_ = 0;
-  bool first_byte_ = true;
 };
 
 class RangeDecoder {
