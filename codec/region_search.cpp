@@ -9,8 +9,10 @@
 #include "codec/search_rounding.h"
 #include "codec/vector_clones.h"
 
+// The search's own AVX-512 pricing kernels (picked at run time), under GCC on x86-64; not
+// the frame layer's FAPX_LANE_KERNELS of vector_clones.h, which the sanitizers turn off.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define FAPX_LANE_KERNELS 1
+#define FAPX_PRICING_KERNELS 1
 #include <immintrin.h>
 #endif
 
@@ -92,7 +94,7 @@ inline double rough_log2(double x) {
   return exponent + (mantissa - 1.0);
 }
 
-#ifdef FAPX_LANE_KERNELS
+#ifdef FAPX_PRICING_KERNELS
 // The 8-lane pricing kernels: one masked FAP of the region per lane. Built for AVX-512
 // (F, DQ, CD, BW, VL), run only where the processor has it, without FMA contraction: each
 // prediction is the scalar round_in_range(ratio x rep), the same binary64 product and sum.
@@ -185,7 +187,7 @@ FAPX_LANES std::uint64_t temporal_lanes(const double* ratio, const std::int64_t*
 #undef FAPX_LANES
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
-#endif  // FAPX_LANE_KERNELS
+#endif  // FAPX_PRICING_KERNELS
 
 }  // namespace
 
@@ -245,7 +247,7 @@ void RegionSearch::make_prices(ResidualPrice& t, const IntModel& model) {
 }
 
 bool RegionSearch::vector_pricing_available() {
-#ifdef FAPX_LANE_KERNELS
+#ifdef FAPX_PRICING_KERNELS
   static const bool available =
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
       __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512bw") &&
@@ -589,7 +591,7 @@ std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t r
 std::uint64_t RegionSearch::price_spatial_lanes(const Candidate& cand, std::int64_t rep,
                                                 std::uint64_t base, std::uint64_t limit,
                                                 std::int64_t* residual, int& mode) const {
-#ifdef FAPX_LANE_KERNELS
+#ifdef FAPX_PRICING_KERNELS
   const std::uint64_t none_total = base + mode_none_cost_;
   const std::uint64_t head = base + mode_spatial_cost_;
   if (none_total >= limit && head + spatial_floor_[0] >= limit) return kPruned;
@@ -608,7 +610,7 @@ std::uint64_t RegionSearch::price_spatial_lanes(const Candidate& cand, std::int6
 std::uint64_t RegionSearch::price_temporal_lanes(const Candidate& cand, std::int64_t rep,
                                                  std::uint64_t base, std::uint64_t limit,
                                                  std::int64_t* residual) {
-#ifdef FAPX_LANE_KERNELS
+#ifdef FAPX_PRICING_KERNELS
   const std::uint64_t head = base + mode_temporal_cost_;
   if (head + temporal_floor_[0] >= limit) return kPruned;
   const bool held = rep == prev_rep_ && all_have_prev_;
