@@ -211,6 +211,22 @@ struct StreamDecoder::Impl {
     return lanes->ok(lane) ? static_cast<int>(lane) : -1;
   }
 
+  // Frame f's bits: the coder's tell() after it (1/256 bit) rounded, less coded_bits, the
+  // whole bits of the packet's frames before it. Returns the whole bits up to frame f.
+  std::int64_t note_frame_bits(std::size_t f, std::uint64_t tell_q8, std::int64_t coded_bits) {
+    const auto rounded = static_cast<std::int64_t>((tell_q8 + 128) / 256);
+    out_info[f].bits = static_cast<std::uint32_t>(rounded - coded_bits);
+    return rounded;
+  }
+  // The packet's bits beyond its frames' (framing, CRC, the coder's flush) counted on its
+  // first frame, so that the frames' bits sum to the stream; returns them.
+  std::int64_t add_packet_overhead(const codec::PacketView& packet, std::int64_t coded_bits) {
+    const std::int64_t overhead = static_cast<std::int64_t>(8 * packet.size) - coded_bits;
+    out_info[0].bits = static_cast<std::uint32_t>(
+        std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
+    return overhead;
+  }
+
   // A packet the lanes decoded (lane_of()): its frames as decode_packet() gives them.
   void take_from_lane(const codec::PacketView& packet, std::size_t lane) {
     if (out_numbers.size() < packet.frame_count) {
@@ -220,7 +236,7 @@ struct StreamDecoder::Impl {
     out_count = packet.frame_count;
     // The frames stay in the lanes until the packet is emitted (no copy).
     lane_frames = &lanes->frame(lane, 0);
-    std::uint64_t previous_bits = 0;
+    std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       out_numbers[f] = lanes->frame_number(lane, f);
       FrameInfo& info = out_info[f];
@@ -229,14 +245,9 @@ struct StreamDecoder::Impl {
       info.pattern_index.resize(params.regions.size());
       for (std::size_t k = 0; k < params.regions.size(); ++k)
         info.pattern_index[k] = lanes->pattern(lane, f, k);
-      const std::uint64_t rounded = (lanes->tell_q8(lane, f) + 128) / 256;
-      info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
-      previous_bits = rounded;
+      coded_bits = note_frame_bits(f, lanes->tell_q8(lane, f), coded_bits);
     }
-    const std::int64_t overhead =
-        static_cast<std::int64_t>(8 * packet.size) - static_cast<std::int64_t>(previous_bits);
-    out_info[0].bits = static_cast<std::uint32_t>(
-        std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
+    add_packet_overhead(packet, coded_bits);
   }
 
   // Decodes a packet whose CRC is right; false on a syntax error.
@@ -257,38 +268,31 @@ struct StreamDecoder::Impl {
     codec::RangeDecoder rc(packet.payload.data(), packet.payload.data() + packet.payload.size());
     std::array<std::int64_t, kFapCount> level{};
     std::array<std::int64_t, kFapCount> motion{};
-    std::int64_t previous_bits = 0;
     std::int64_t coded_bits = 0;
     for (std::uint32_t f = 0; f < packet.frame_count; ++f) {
       const bool intra = !state.have_prev;
       if (!codec::decode_frame(rc, params, state, syntax, options.element_stats ? &local : nullptr))
         return false;
-      const codec::FrameSyntax& decoded = syntax;
-      if (!codec::reconstruct_levels(params, state, decoded, level, motion)) return false;
-      codec::advance_state(params, state, decoded, level, motion);
+      if (!codec::reconstruct_levels(params, state, syntax, level, motion)) return false;
+      codec::advance_state(params, state, syntax, level, motion);
       FapFrame& frame = out_frames[f];
-      frame.mask = decoded.mask;
+      frame.mask = syntax.mask;
       // state.prev_present is this frame's mask now, one lane per FAP.
       codec::levels_to_fapu(level, state.prev_present, params.step, frame.value);
-      frame.viseme = decoded.mask.test(0) ? decoded.viseme : Viseme{};
-      frame.expression = decoded.mask.test(1) ? decoded.expression : Expression{};
-      out_numbers[f] = decoded.frame_number;
+      frame.viseme = syntax.mask.test(0) ? syntax.viseme : Viseme{};
+      frame.expression = syntax.mask.test(1) ? syntax.expression : Expression{};
+      out_numbers[f] = syntax.frame_number;
       ++out_count;
       FrameInfo& info = out_info[f];
       info.concealed = false;
       info.intra = intra;
       info.pattern_index.resize(params.regions.size());  // allocates once per slot
       for (std::size_t k = 0; k < params.regions.size(); ++k)
-        info.pattern_index[k] = decoded.region[k].active ? decoded.region[k].pattern : -1;
-      const auto rounded = static_cast<std::int64_t>((rc.tell_q8() + 128) / 256);
-      info.bits = static_cast<std::uint32_t>(rounded - previous_bits);
-      coded_bits += rounded - previous_bits;
-      previous_bits = rounded;
+        info.pattern_index[k] = syntax.region[k].active ? syntax.region[k].pattern : -1;
+      coded_bits = note_frame_bits(f, rc.tell_q8(), coded_bits);
     }
     if (rc.corrupt()) return false;
-    const std::int64_t overhead = static_cast<std::int64_t>(8 * packet.size) - coded_bits;
-    out_info[0].bits = static_cast<std::uint32_t>(
-        std::max<std::int64_t>(static_cast<std::int64_t>(out_info[0].bits) + overhead, 0));
+    const std::int64_t overhead = add_packet_overhead(packet, coded_bits);
     if (!options.element_stats) return true;
     for (std::size_t e = 0; e < kSyntaxElementCount; ++e) tally.element[e] += local.element[e];
     tally.element[static_cast<std::size_t>(SyntaxElement::kPacketOverhead)] +=
