@@ -145,4 +145,38 @@ inline ::testing::AssertionResult within_bound(const Track& input, const Track& 
   return ::testing::AssertionSuccess();
 }
 
+// A setting of the coder and a generated track to code with it.
+struct CodingCase {
+  EncodeOptions options;
+  SynthOptions synth;
+};
+
+// The settings the decoder tests run through, on tracks of `frames` frames: Q = 0, 1, 4 and
+// 16 (Q = 4 on the codebook's FAPs, the others on all 68; more noise at Q = 0, lossless),
+// patterns-only on all FAPs, and max-error 3 on values with decimals. seed_base + Q seeds
+// the Q tracks.
+inline std::vector<CodingCase> coding_cases(int frames, std::uint32_t seed_base) {
+  std::vector<CodingCase> cases;
+  for (int quant : {0, 1, 4, 16}) {
+    CodingCase c;
+    c.options.quant = quant;
+    c.synth.frames = frames;
+    c.synth.all_faps = quant != 4;
+    c.synth.seed = seed_base + static_cast<std::uint32_t>(quant);
+    c.synth.noise = quant == 0 ? 4.0 : 2.0;
+    cases.push_back(c);
+  }
+  CodingCase patterns_only;
+  patterns_only.options.patterns_only = true;
+  patterns_only.synth.frames = frames;
+  patterns_only.synth.all_faps = true;
+  cases.push_back(patterns_only);
+  CodingCase max_error;
+  max_error.options.max_error = 3.0;
+  max_error.synth.frames = frames;
+  max_error.synth.decimals = true;
+  cases.push_back(max_error);
+  return cases;
+}
+
 }  // namespace fapx::testing

@@ -154,32 +154,11 @@ Counts compare_with_lanes(const std::vector<std::uint8_t>& stream, const Codeboo
   return counts;
 }
 
-struct LaneCase {
-  EncodeOptions options;
-  testing::SynthOptions synth;
-};
+using LaneCase = testing::CodingCase;
 
+// The decoder tests' settings on tracks of 17 packets, and 7-frame packets at Q = 2.
 std::vector<LaneCase> lane_cases() {
-  std::vector<LaneCase> cases;
-  for (int quant : {0, 1, 4, 16}) {
-    LaneCase c;
-    c.options.quant = quant;
-    c.synth.frames = 420;
-    c.synth.all_faps = quant != 4;
-    c.synth.seed = static_cast<std::uint32_t>(30 + quant);
-    c.synth.noise = quant == 0 ? 4.0 : 2.0;
-    cases.push_back(c);
-  }
-  LaneCase patterns_only;
-  patterns_only.options.patterns_only = true;
-  patterns_only.synth.frames = 420;
-  patterns_only.synth.all_faps = true;
-  cases.push_back(patterns_only);
-  LaneCase max_error;
-  max_error.options.max_error = 3.0;
-  max_error.synth.frames = 420;
-  max_error.synth.decimals = true;
-  cases.push_back(max_error);
+  std::vector<LaneCase> cases = testing::coding_cases(420, 30);
   LaneCase short_packets;
   short_packets.options.quant = 2;
   short_packets.options.intra_period = 7;

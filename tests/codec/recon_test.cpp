@@ -614,34 +614,9 @@ long compare_decoding_paths(const std::vector<std::uint8_t>& stream, const Codeb
   return frames;
 }
 
-struct PathCase {
-  EncodeOptions options;
-  testing::SynthOptions synth;
-};
+using PathCase = testing::CodingCase;
 
-std::vector<PathCase> path_cases() {
-  std::vector<PathCase> cases;
-  for (int quant : {0, 1, 4, 16}) {
-    PathCase c;
-    c.options.quant = quant;
-    c.synth.frames = 120;
-    c.synth.all_faps = quant != 4;
-    c.synth.seed = static_cast<std::uint32_t>(10 + quant);
-    c.synth.noise = quant == 0 ? 4.0 : 2.0;
-    cases.push_back(c);
-  }
-  PathCase patterns_only;
-  patterns_only.options.patterns_only = true;
-  patterns_only.synth.frames = 120;
-  patterns_only.synth.all_faps = true;
-  cases.push_back(patterns_only);
-  PathCase max_error;
-  max_error.options.max_error = 3.0;
-  max_error.synth.frames = 120;
-  max_error.synth.decimals = true;
-  cases.push_back(max_error);
-  return cases;
-}
+std::vector<PathCase> path_cases() { return testing::coding_cases(120, 10); }
 
 // Track with FAPs that leave and come back (holed masks, mask changes, frame jumps).
 Track holed(Track track) {
