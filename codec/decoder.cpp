@@ -173,9 +173,10 @@ struct StreamDecoder::Impl {
     stats.header_bits += 8 * raw.size();
   }
 
-  // Decodes the syntax of the packets that follow the one at pos in the buffer, when
-  // enough of them are complete: consecutive packets of one frame count, up to 16.
-  void fill_lanes() {
+  // Decodes the packet at pos (first, already parsed) and those that follow it in the
+  // buffer, when enough of them are complete: consecutive packets of one frame count, up
+  // to 16.
+  void fill_lanes(const codec::PacketParse& first) {
     lane_next = lane_count = 0;
     std::array<codec::LanePacket, codec::PacketLanes::kLanes> batch;
     std::uint32_t frame_count = 0;
@@ -184,8 +185,10 @@ struct StreamDecoder::Impl {
     while (n < batch.size() && p + wire::kPacketSync.size() <= buf.size() &&
            std::equal(wire::kPacketSync.begin(), wire::kPacketSync.end(),
                       buf.begin() + static_cast<long>(p))) {
-      const auto parsed =
-          codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(p), header.intra_period);
+      const auto parsed = n == 0
+                              ? first
+                              : codec::parse_packet(std::span<const std::uint8_t>(buf).subspan(p),
+                                                    header.intra_period);
       if (parsed.status != codec::ParseStatus::kOk) break;
       if (n > 0 && parsed.packet.frame_count != frame_count) break;
       frame_count = parsed.packet.frame_count;
@@ -201,11 +204,12 @@ struct StreamDecoder::Impl {
     lane_count = n;
   }
 
-  // The lane holding the packet at this stream offset, or -1 (decode it one by one).
-  int lane_of(std::uint64_t at_offset) {
+  // The lane holding the packet at this stream offset (parsed: its framing), or -1
+  // (decode it one by one).
+  int lane_of(std::uint64_t at_offset, const codec::PacketParse& parsed) {
     if (!lanes) return -1;
     while (lane_next < lane_count && lane_offsets[lane_next] < at_offset) ++lane_next;
-    if (lane_next == lane_count) fill_lanes();
+    if (lane_next == lane_count) fill_lanes(parsed);
     if (lane_next == lane_count || lane_offsets[lane_next] != at_offset) return -1;
     const std::size_t lane = lane_next++;
     return lanes->ok(lane) ? static_cast<int>(lane) : -1;
@@ -401,7 +405,7 @@ struct StreamDecoder::Impl {
       pos += packet.size;
       return;
     }
-    const int lane = lane_of(at_offset);
+    const int lane = lane_of(at_offset, parsed);
     if (lane >= 0) {
       take_from_lane(packet, static_cast<std::size_t>(lane));
     } else if (!decode_packet(packet)) {
