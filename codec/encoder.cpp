@@ -208,6 +208,7 @@ struct StreamEncoder::Impl {
     if (params.patterns_only && options.packet_search_beam > 0)
       packet_search = std::make_unique<codec::PacketSearch>(params, options.patterns_only_lambda,
                                                             options.packet_search_beam);
+    if (packet_search) packet_search->set_lanes(vector_pricing);
     tally.region.assign(params.regions.size() + 1, 0);
     stats.region_names.clear();
     for (const auto& region : params.regions) stats.region_names.push_back(region.name);
@@ -504,6 +505,7 @@ void StreamEncoder::set_reference_syntax(bool on) {
 void StreamEncoder::set_vector_pricing(bool on) {
   impl_->vector_pricing = on;
   if (impl_->search) impl_->search->set_vector_pricing(on);
+  if (impl_->packet_search) impl_->packet_search->set_lanes(on);
 }
 const StreamStats& StreamEncoder::stats() const { return impl_->stats; }
 

@@ -131,8 +131,9 @@ class StreamEncoder {
   // Tests: price every region's candidates in full as well and throw fapx::Error when the
   // pruned search decided otherwise (many times slower).
   void set_check_search(bool check);
-  // Tests: let the region search use its AVX-512 kernels where the processor has them
-  // (default true) or price FAP by FAP (RegionSearch::set_vector_pricing). Same streams.
+  // Tests and benchmarks: let the searches use their AVX-512 kernels where the processor
+  // has them (default true), or price FAP by FAP (RegionSearch::set_vector_pricing) and
+  // candidate by candidate (PacketSearch::set_lanes). Same streams.
   void set_vector_pricing(bool on);
   // Tests: code the frames with code_frame<EncodeSide> over RangeEncoder (the shared
   // syntax) instead of write_frame over FrameEncoder (default false). Same bytes.

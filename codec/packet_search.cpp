@@ -38,6 +38,7 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
     : params_(&params),
       lambda_q8_(patterns_only_lambda * 256.0),
       beam_(std::max<std::size_t>(beam, 1)),
+      lanes_(lanes_available()),
       start_(1) {
   // The prices never change (the models as every packet starts them): tabled once.
   pattern_cost_.resize(params.regions.size());
@@ -103,21 +104,28 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
   const RegionModels& models = params_->initial.region[k];
   active_frames_.clear();
   if (paths_.size() < frames_) paths_.resize(frames_);
-  std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, error{}, max_ratio{};
+  Layer& L = layer_;
+  auto& num = L.num;
+  auto& den = L.den;
+  auto& max_ratio = L.max_ratio;
+  auto& y = L.y;
+  auto& step = L.step;
+  std::array<double, wire::kMaxPatternsPerRegion> error;
   std::array<std::size_t, kFapCount> fap_j{};
-  std::array<double, kFapCount> y{}, step{};
   // Per pattern, its ratios of the masked FAPs in order: [pattern x count + c].
   gathered_ratio_.resize(patterns * region.faps.size());
-  const double limit = static_cast<double>(wire::kMaxLevel);
-  const std::vector<std::size_t>& rep_fap_index = rep_fap_index_[k];
-  const std::uint32_t* pattern_costs = pattern_cost_[k].data();
-  const std::uint32_t* delta_costs = delta_cost_[k].data();
   if (target_stamp_.size() < patterns) {
     target_stamp_.resize(patterns, 0);
     target_cost_.resize(patterns);
     target_valid_.resize(patterns);
   }
+  L.patterns = patterns;
+  L.rep_fap_index = rep_fap_index_[k].data();
+  L.pattern_costs = pattern_cost_[k].data();
+  L.delta_costs = delta_cost_[k].data();
+  L.rep_delta = &models.rep_delta;
   if (kept_.size() < beam_) kept_.resize(beam_);
+  if (ordered_.size() < beam_) ordered_.resize(beam_);
   if (kept_key_.size() < beam_) kept_key_.resize(beam_);
   if (beam_ > 8 && ranked_.size() < beam_) ranked_.resize(beam_);
   if (path_predicted_.size() < beam_) path_predicted_.resize(beam_);
@@ -145,7 +153,11 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     // With every FAP of the region masked, the ratios and their sums are the tabled ones.
     const bool all_faps = count == region.faps.size();
     const double* ratios = all_faps ? full_ratio_[k].data() : gathered_ratio_.data();
-    std::array<int, 3> top{-1, -1, -1};
+    L.frame = &f;
+    L.count = count;
+    L.ratios = ratios;
+    std::array<int, 3>& top = L.top;
+    top = {-1, -1, -1};
     std::array<double, 3> top_error{};  // theirs (+inf for none)
     top_error.fill(std::numeric_limits<double>::infinity());
     for (std::size_t p = 0; p < patterns; ++p) {
@@ -186,267 +198,19 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
         candidate_error = swap ? held_error : candidate_error;
       }
     }
-    // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
-    auto distortion = [&](std::size_t pu, double rep_d, double& value) FAPX_INLINE {
-      const double* ratio = &ratios[pu * count];
-      double d = 0;
-      if (max_ratio[pu] * std::fabs(rep_d) < limit) {
-        for (std::size_t c = 0; c < count; ++c)
-          d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep_d))) * step[c];
-      } else {
-        for (std::size_t c = 0; c < count; ++c) {
-          std::int64_t level = 0;
-          if (!round_level(ratio[c] * rep_d, level)) return false;
-          d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
-        }
-      }
-      value = d * lambda_q8_;
-      return true;
-    };
-    // Per pattern, the distortion at its rep FAP's target: the same on every path.
-    ++layer_stamp_;
-    auto target_cost = [&](std::size_t pu, double& value) FAPX_INLINE {
-      if (target_stamp_[pu] != layer_stamp_) {
-        target_stamp_[pu] = layer_stamp_;
-        const std::int64_t rep = f.target[rep_fap_index[pu]];
-        target_valid_[pu] = distortion(pu, static_cast<double>(rep), target_cost_[pu]);
-      }
-      value = target_cost_[pu];
-      return target_valid_[pu] != 0;
-    };
-    auto rep_delta_cost = [&](std::int64_t delta) FAPX_INLINE {
-      return delta >= -kDeltaTable && delta <= kDeltaTable
-                 ? delta_costs[static_cast<std::size_t>(delta + kDeltaTable)]
-                 : int_cost_q8(models.rep_delta, delta);
-    };
-
-    // The cheapest candidates, one per (pattern, rep, velocity) state, in slots kept_[0, kept)
-    // that do not move, ranked in order of (price, number): the first found among equal prices
-    // first. Candidates are numbered
-    // in the order of a plain loop over paths, patterns and reps (order = path x 32 + pattern slot
-    // x 8 + rep slot); the kept set is then the same whatever order the candidates are priced in,
-    // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
-    // below only grows from a bound, so a bound that fails prunes.
-    std::size_t kept = 0;
-    for (std::size_t q = 0; q < beam_; ++q) {
-      kept_[q].cost = std::numeric_limits<double>::infinity();  // unused: after any candidate
-      kept_[q].order = UINT32_MAX;
-    }
-    // The ranks (beam <= 8: the slot of rank i in byte i, else ranked_[i]).
-    std::uint64_t ranked = 0;
-    auto rank_slot = [&](std::size_t i) FAPX_INLINE {
-      return beam_ <= 8 ? static_cast<std::size_t>((ranked >> (8 * i)) & 0xFF)
-                        : static_cast<std::size_t>(ranked_[i]);
-    };
-    auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
-      return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
-    };
-    // The worst kept candidate's price and number once the beam is full (until then +inf).
-    double worst_cost = std::numeric_limits<double>::infinity();
-    std::uint32_t worst_order = UINT32_MAX;
-    auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
-      return bit(cost < worst_cost) | (bit(cost == worst_cost) & bit(order < worst_order));
-    };
-    auto same_state = [](const Kept& a, const Kept& b) FAPX_INLINE {
-      return bit(a.rep == b.rep) & bit(a.last_change == b.last_change) & bit(a.state == b.state);
-    };
-    auto state_key = [](const Kept& e) FAPX_INLINE {
-      return static_cast<std::uint64_t>(e.rep) * 0x9E3779B97F4A7C15ull +
-             static_cast<std::uint64_t>(e.last_change) * 0xC2B2AE3D27D4EB4Full +
-             static_cast<std::uint64_t>(e.state);
-    };
-    // A candidate that could_keep(): it replaces its state's kept one when it comes before
-    // it, else takes its place in order, the worst of a full beam dropped: the entries after
-    // it move down by one, up to the replaced or dropped one. The state is looked up by a
-    // hash of it (kept_key_, in the same order), then compared in full.
-    auto offer = [&](const Kept& next) FAPX_INLINE {
-      const std::uint64_t key = state_key(next);
-      std::size_t match = kept;
-      if (beam_ <= 64) {
-        // Over the whole beam (a constant count: no branch to mispredict), the unused
-        // entries masked off.
-        std::uint64_t hits = 0;
-        for (std::size_t q = 0; q < beam_; ++q)
-          hits |= static_cast<std::uint64_t>(kept_key_[q] == key) << q;
-        hits &= kept == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kept) - 1;
-        for (; hits != 0; hits &= hits - 1) {
-          const auto q = static_cast<std::size_t>(std::countr_zero(hits));
-          if (same_state(kept_[q], next)) {
-            match = q;
-            break;
-          }
-        }
-      } else {
-        for (std::size_t q = 0; q < kept && match == kept; ++q)
-          if (same_state(kept_[q], next)) match = q;
-      }
-      // The slot it takes (the replaced entry's, a new one, or the dropped worst's) and the
-      // rank freed there.
-      std::size_t slot = match;
-      std::size_t end = 0;
-      if (match < kept) {
-        if (!before(next.cost, next.order, kept_[match])) return;
-        for (std::size_t q = 0; q < beam_; ++q)
-          end += bit(before(kept_[q].cost, kept_[q].order, kept_[match]) != 0);
-      } else if (kept < beam_) {
-        slot = kept;
-        end = kept++;
-      } else {
-        end = kept - 1;
-        slot = rank_slot(end);
-      }
-      // Its rank: after every kept entry that comes before it (counted, not searched). The
-      // count may run over the whole beam: the entries ranked from end on come after it (the
-      // replaced or dropped one, those after it, and unused ones priced +inf).
-      std::size_t at = 0;
-      for (std::size_t q = 0; q < beam_; ++q)
-        at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
-      // The ranks at..end-1 move up by one, without a branch (beam <= 8: a byte each).
-      if (beam_ <= 8) {
-        const auto upto = [](std::size_t e) { return ~std::uint64_t{0} >> (8 * (7 - e)); };
-        ranked = (ranked & ~(upto(end) & ~(upto(at) >> 8))) |
-                 ((ranked << 8) & upto(end) & ~upto(at)) |
-                 (static_cast<std::uint64_t>(slot) << (8 * at));
-      } else {
-        for (std::size_t q = end; q > at; --q) ranked_[q] = ranked_[q - 1];
-        ranked_[at] = static_cast<std::uint32_t>(slot);
-      }
-      kept_[slot] = next;
-      kept_key_[slot] = key;
-      // The worst of a full beam (else +inf), without a branch.
-      const Kept& last = kept_[rank_slot(kept - 1)];
-      const bool full = kept == beam_;
-      worst_cost = full ? last.cost : std::numeric_limits<double>::infinity();
-      worst_order = full ? last.order : UINT32_MAX;
-    };
-    // Path h of the previous frame continued with (pattern, rep): its velocity state.
-    auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
-                         std::uint32_t order) FAPX_INLINE {
-      const Path& path = from[h];
-      Kept next;
-      next.cost = cost;
-      next.order = order;
-      next.parent = static_cast<std::uint32_t>(h);
-      next.rep = rep;
-      const bool change = !intra && path.pattern >= 0;
-      next.last_change = change ? rep - path.rep : path.last_change;
-      next.state = pattern * 2 + static_cast<int>(change || path.have_change);
-      return next;
-    };
-    // Prices the reps of pattern slot s on path h.
-    auto expand = [&](std::size_t h, std::size_t s, int p) FAPX_INLINE {
-      const Path& path = from[h];
-      const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
-      const auto pu = static_cast<std::size_t>(p);
-      const std::uint32_t pattern_cost =
-          pattern_costs[static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
-      const double base = path.cost + pattern_cost;
-      if (!could_keep(base + rep_floor, order0)) return;
-      const std::int64_t predicted = path_predicted_[h];
-      const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
-      const std::size_t rep_i = rep_fap_index[pu];
-      const bool has_target = f.mask.test(rep_i);
-      std::array<std::int64_t, 5> reps{};
-      std::array<double, 5> cost{};
-      std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
-      if (intra) {
-        // round(R*) and the target (no prediction yet).
-        reps[0] = fast_rep_candidate(projected);
-        double d = 0;
-        open = static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), d));
-        cost[0] = base + int_cost_q8(models.rep_intra[pu], reps[0]) + d;
-        if (has_target) {
-          reps[1] = f.target[rep_i];
-          if (reps[1] != reps[0] && target_cost(pu, d)) open |= 2;
-          cost[1] = base + int_cost_q8(models.rep_intra[pu], reps[1]) + d;
-        }
-      } else {
-        // round(R*), the path's prediction and previous level, the target, and half way
-        // from the prediction to R* (1/4 and 3/4 too, as frame by frame, measured: no
-        // better rate at the same error, 20% slower).
-        const std::size_t half_way = has_target ? 4 : 3;
-        reps[0] = fast_rep_candidate(projected);
-        reps[1] = predicted;
-        reps[2] = path.rep;
-        reps[half_way] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
-        // Their distortions four at a time; the target's is shared by the paths.
-        const std::array<double, 4> lane_rep{
-            static_cast<double>(reps[0]), static_cast<double>(reps[1]),
-            static_cast<double>(reps[2]), static_cast<double>(reps[half_way])};
-        std::array<double, 4> lane_d{};
-        std::uint32_t lane_valid = 0xF;
-        if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
-                                     std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
-            limit) {
-          distortion_lanes(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
-                           lane_d.data());
-          for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
-        } else {
-          lane_valid = 0;
-          for (std::size_t l = 0; l < 4; ++l)
-            lane_valid |= static_cast<std::uint32_t>(distortion(pu, lane_rep[l], lane_d[l])) << l;
-        }
-        open = (lane_valid & 7) | (lane_valid >> 3) << half_way;
-        cost[0] = base + rep_delta_cost(reps[0] - predicted) + lane_d[0];
-        cost[1] = base + delta_costs[kDeltaTable] + lane_d[1];
-        cost[2] = base + rep_delta_cost(reps[2] - predicted) + lane_d[2];
-        cost[half_way] = base + rep_delta_cost(reps[half_way] - predicted) + lane_d[3];
-        std::uint32_t repeat = bit(reps[1] == reps[0]) << 1;
-        repeat |= (bit(reps[2] == reps[0]) | bit(reps[2] == reps[1])) << 2;
-        if (has_target) {
-          reps[3] = f.target[rep_i];
-          double d = 0;
-          open |= static_cast<std::uint32_t>(target_cost(pu, d)) << 3;
-          cost[3] = base + rep_delta_cost(reps[3] - predicted) + d;
-          repeat |= (bit(reps[3] == reps[0]) | bit(reps[3] == reps[1]) | bit(reps[3] == reps[2]))
-                    << 3;
-        }
-        std::uint32_t mid_repeat = bit(reps[half_way] == reps[0]) | bit(reps[half_way] == reps[1]) |
-                                   bit(reps[half_way] == reps[2]);
-        if (has_target) mid_repeat |= bit(reps[4] == reps[3]);
-        repeat |= mid_repeat << half_way;
-        open &= ~repeat;
-      }
-      // The slots past the last rep level are not open: their prices need no test.
-      open &= bit(cost[0] <= worst_cost) | bit(cost[1] <= worst_cost) << 1 |
-              bit(cost[2] <= worst_cost) << 2 | bit(cost[3] <= worst_cost) << 3 |
-              bit(cost[4] <= worst_cost) << 4;
-      for (; open != 0; open &= open - 1) {
-        const auto r = static_cast<std::size_t>(std::countr_zero(open));
-        const auto order = static_cast<std::uint32_t>(order0 + r);
-        if (could_keep(cost[r], order)) offer(candidate(h, p, reps[r], cost[r], order));
-      }
-    };
     for (std::size_t h = 0; h < from.size(); ++h)
       path_predicted_[h] = from[h].rep + rep_velocity_of(from[h]);
-    // First every path with its own pattern (most paths go on as they are: switching
-    // costs bits), then the rest. The patterns tried on a path are the three best
-    // projections (slots 0 to 2) and the path's own (slot 3 when not among them).
-    for (std::size_t h = 0; h < from.size(); ++h) {
-      const int own = from[h].pattern;
-      if (own < 0) continue;
-      const std::size_t slot = top[0] == own ? 0 : top[1] == own ? 1 : top[2] == own ? 2 : 3;
-      expand(h, slot, own);
-    }
-    for (std::size_t h = 0; h < from.size(); ++h) {
-      // The paths come in order of price, and no extension costs less than its path.
-      if (!could_keep(from[h].cost, static_cast<std::uint32_t>(h * 32))) break;
-      for (std::size_t s = 0; s < 3; ++s)
-        if (top[s] >= 0 && top[s] != from[h].pattern) expand(h, s, top[s]);
-    }
-    if (kept == 0) {
-      // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
-      for (std::size_t h = 0; h < from.size(); ++h) {
-        const auto order = static_cast<std::uint32_t>(h * 32);
-        if (could_keep(from[h].cost, order)) offer(candidate(h, 0, 0, from[h].cost, order));
-      }
-    }
+    ++layer_stamp_;
+    const std::size_t kept = lanes_ && beam_ <= 8 && !intra && layer > 0 && from.size() == beam_ &&
+                                     select_in_lanes(L, from)
+                                 ? beam_
+                                 : price_one_by_one(L, from, intra, rep_floor, models);
     // The kept candidates, in order of (price, number), become this frame's paths, their
     // velocity state carried as advance_state() carries the coder's.
     std::vector<Path>& next_paths = paths_[layer];
     next_paths.resize(kept);
     for (std::size_t q = 0; q < kept; ++q) {
-      const Kept& e = kept_[rank_slot(q)];
+      const Kept& e = ordered_[q];
       const Path& path = from[e.parent];
       Path& next = next_paths[q];
       next = path;
@@ -475,6 +239,282 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     frame_[active_frames_[layer]].predicted[k] = path.predicted;
     index = path.parent;
   }
+}
+
+// The candidates of one layer priced one at a time, pruned by the beam's worst: into
+// ordered_, their count returned.
+FAPX_AVX2_CLONES std::size_t PacketSearch::price_one_by_one(const Layer& L,
+                                                            const std::vector<Path>& from,
+                                                            bool intra, std::uint32_t rep_floor,
+                                                            const RegionModels& models) {
+  const FrameRecord& f = *L.frame;
+  const std::size_t count = L.count;
+  const std::size_t patterns = L.patterns;
+  const double* ratios = L.ratios;
+  const auto& y = L.y;
+  const auto& step = L.step;
+  const auto& num = L.num;
+  const auto& den = L.den;
+  const auto& max_ratio = L.max_ratio;
+  const auto& top = L.top;
+  const std::size_t* rep_fap_index = L.rep_fap_index;
+  const std::uint32_t* pattern_costs = L.pattern_costs;
+  const std::uint32_t* delta_costs = L.delta_costs;
+  const double limit = static_cast<double>(wire::kMaxLevel);
+  // The distortion (x lambda) of pattern pu at rep_d, false when a level is out of range.
+  auto distortion = [&](std::size_t pu, double rep_d, double& value) FAPX_INLINE {
+    const double* ratio = &ratios[pu * count];
+    double d = 0;
+    if (max_ratio[pu] * std::fabs(rep_d) < limit) {
+      for (std::size_t c = 0; c < count; ++c)
+        d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep_d))) * step[c];
+    } else {
+      for (std::size_t c = 0; c < count; ++c) {
+        std::int64_t level = 0;
+        if (!round_level(ratio[c] * rep_d, level)) return false;
+        d += std::fabs(y[c] - static_cast<double>(level)) * step[c];
+      }
+    }
+    value = d * lambda_q8_;
+    return true;
+  };
+  // Per pattern, the distortion at its rep FAP's target: the same on every path.
+  auto target_cost = [&](std::size_t pu, double& value) FAPX_INLINE {
+    if (target_stamp_[pu] != layer_stamp_) {
+      target_stamp_[pu] = layer_stamp_;
+      const std::int64_t rep = f.target[rep_fap_index[pu]];
+      target_valid_[pu] = distortion(pu, static_cast<double>(rep), target_cost_[pu]);
+    }
+    value = target_cost_[pu];
+    return target_valid_[pu] != 0;
+  };
+  auto rep_delta_cost = [&](std::int64_t delta) FAPX_INLINE {
+    return delta >= -kDeltaTable && delta <= kDeltaTable
+               ? delta_costs[static_cast<std::size_t>(delta + kDeltaTable)]
+               : int_cost_q8(models.rep_delta, delta);
+  };
+
+  // The cheapest candidates, one per (pattern, rep, velocity) state, in slots kept_[0, kept)
+  // that do not move, ranked in order of (price, number): the first found among equal prices
+  // first. Candidates are numbered
+  // in the order of a plain loop over paths, patterns and reps (order = path x 32 + pattern slot
+  // x 8 + rep slot); the kept set is then the same whatever order the candidates are priced in,
+  // so the likely cheapest are priced first, and their price prunes the rest sooner. Every price
+  // below only grows from a bound, so a bound that fails prunes.
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < beam_; ++q) {
+    kept_[q].cost = std::numeric_limits<double>::infinity();  // unused: after any candidate
+    kept_[q].order = UINT32_MAX;
+  }
+  // The ranks (beam <= 8: the slot of rank i in byte i, else ranked_[i]).
+  std::uint64_t ranked = 0;
+  auto rank_slot = [&](std::size_t i) FAPX_INLINE {
+    return beam_ <= 8 ? static_cast<std::size_t>((ranked >> (8 * i)) & 0xFF)
+                      : static_cast<std::size_t>(ranked_[i]);
+  };
+  auto before = [](double cost, std::uint32_t order, const Kept& q) FAPX_INLINE {
+    return bit(cost < q.cost) | (bit(cost == q.cost) & bit(order < q.order));
+  };
+  // The worst kept candidate's price and number once the beam is full (until then +inf).
+  double worst_cost = std::numeric_limits<double>::infinity();
+  std::uint32_t worst_order = UINT32_MAX;
+  auto could_keep = [&](double cost, std::uint32_t order) FAPX_INLINE {
+    return bit(cost < worst_cost) | (bit(cost == worst_cost) & bit(order < worst_order));
+  };
+  auto same_state = [](const Kept& a, const Kept& b) FAPX_INLINE {
+    return bit(a.rep == b.rep) & bit(a.last_change == b.last_change) & bit(a.state == b.state);
+  };
+  auto state_key = [](const Kept& e) FAPX_INLINE {
+    return static_cast<std::uint64_t>(e.rep) * 0x9E3779B97F4A7C15ull +
+           static_cast<std::uint64_t>(e.last_change) * 0xC2B2AE3D27D4EB4Full +
+           static_cast<std::uint64_t>(e.state);
+  };
+  // A candidate that could_keep(): it replaces its state's kept one when it comes before
+  // it, else takes its place in order, the worst of a full beam dropped: the entries after
+  // it move down by one, up to the replaced or dropped one. The state is looked up by a
+  // hash of it (kept_key_, in the same order), then compared in full.
+  auto offer = [&](const Kept& next) FAPX_INLINE {
+    const std::uint64_t key = state_key(next);
+    std::size_t match = kept;
+    if (beam_ <= 64) {
+      // Over the whole beam (a constant count: no branch to mispredict), the unused
+      // entries masked off.
+      std::uint64_t hits = 0;
+      for (std::size_t q = 0; q < beam_; ++q)
+        hits |= static_cast<std::uint64_t>(kept_key_[q] == key) << q;
+      hits &= kept == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kept) - 1;
+      for (; hits != 0; hits &= hits - 1) {
+        const auto q = static_cast<std::size_t>(std::countr_zero(hits));
+        if (same_state(kept_[q], next)) {
+          match = q;
+          break;
+        }
+      }
+    } else {
+      for (std::size_t q = 0; q < kept && match == kept; ++q)
+        if (same_state(kept_[q], next)) match = q;
+    }
+    // The slot it takes (the replaced entry's, a new one, or the dropped worst's) and the
+    // rank freed there.
+    std::size_t slot = match;
+    std::size_t end = 0;
+    if (match < kept) {
+      if (!before(next.cost, next.order, kept_[match])) return;
+      for (std::size_t q = 0; q < beam_; ++q)
+        end += bit(before(kept_[q].cost, kept_[q].order, kept_[match]) != 0);
+    } else if (kept < beam_) {
+      slot = kept;
+      end = kept++;
+    } else {
+      end = kept - 1;
+      slot = rank_slot(end);
+    }
+    // Its rank: after every kept entry that comes before it (counted, not searched). The
+    // count may run over the whole beam: the entries ranked from end on come after it (the
+    // replaced or dropped one, those after it, and unused ones priced +inf).
+    std::size_t at = 0;
+    for (std::size_t q = 0; q < beam_; ++q)
+      at += bit(before(kept_[q].cost, kept_[q].order, next) != 0);
+    // The ranks at..end-1 move up by one, without a branch (beam <= 8: a byte each).
+    if (beam_ <= 8) {
+      const auto upto = [](std::size_t e) { return ~std::uint64_t{0} >> (8 * (7 - e)); };
+      ranked = (ranked & ~(upto(end) & ~(upto(at) >> 8))) |
+               ((ranked << 8) & upto(end) & ~upto(at)) |
+               (static_cast<std::uint64_t>(slot) << (8 * at));
+    } else {
+      for (std::size_t q = end; q > at; --q) ranked_[q] = ranked_[q - 1];
+      ranked_[at] = static_cast<std::uint32_t>(slot);
+    }
+    kept_[slot] = next;
+    kept_key_[slot] = key;
+    // The worst of a full beam (else +inf), without a branch.
+    const Kept& last = kept_[rank_slot(kept - 1)];
+    const bool full = kept == beam_;
+    worst_cost = full ? last.cost : std::numeric_limits<double>::infinity();
+    worst_order = full ? last.order : UINT32_MAX;
+  };
+  // Path h of the previous frame continued with (pattern, rep): its velocity state.
+  auto candidate = [&](std::size_t h, int pattern, std::int64_t rep, double cost,
+                       std::uint32_t order) FAPX_INLINE {
+    const Path& path = from[h];
+    Kept next;
+    next.cost = cost;
+    next.order = order;
+    next.parent = static_cast<std::uint32_t>(h);
+    next.rep = rep;
+    const bool change = !intra && path.pattern >= 0;
+    next.last_change = change ? rep - path.rep : path.last_change;
+    next.state = pattern * 2 + static_cast<int>(change || path.have_change);
+    return next;
+  };
+  // Prices the reps of pattern slot s on path h.
+  auto expand = [&](std::size_t h, std::size_t s, int p) FAPX_INLINE {
+    const Path& path = from[h];
+    const auto order0 = static_cast<std::uint32_t>(h * 32 + s * 8);
+    const auto pu = static_cast<std::size_t>(p);
+    const std::uint32_t pattern_cost =
+        pattern_costs[static_cast<std::size_t>(path.pattern + 1) * patterns + pu];
+    const double base = path.cost + pattern_cost;
+    if (!could_keep(base + rep_floor, order0)) return;
+    const std::int64_t predicted = path_predicted_[h];
+    const double projected = den[pu] > 0 ? num[pu] / den[pu] : static_cast<double>(path.rep);
+    const std::size_t rep_i = rep_fap_index[pu];
+    const bool has_target = f.mask.test(rep_i);
+    std::array<std::int64_t, 5> reps{};
+    std::array<double, 5> cost{};
+    std::uint32_t open = 0;  // the rep slots to offer: codable, not a repeat
+    if (intra) {
+      // round(R*) and the target (no prediction yet).
+      reps[0] = fast_rep_candidate(projected);
+      double d = 0;
+      open = static_cast<std::uint32_t>(distortion(pu, static_cast<double>(reps[0]), d));
+      cost[0] = base + int_cost_q8(models.rep_intra[pu], reps[0]) + d;
+      if (has_target) {
+        reps[1] = f.target[rep_i];
+        if (reps[1] != reps[0] && target_cost(pu, d)) open |= 2;
+        cost[1] = base + int_cost_q8(models.rep_intra[pu], reps[1]) + d;
+      }
+    } else {
+      // round(R*), the path's prediction and previous level, the target, and half way
+      // from the prediction to R* (1/4 and 3/4 too, as frame by frame, measured: no
+      // better rate at the same error, 20% slower).
+      const std::size_t half_way = has_target ? 4 : 3;
+      reps[0] = fast_rep_candidate(projected);
+      reps[1] = predicted;
+      reps[2] = path.rep;
+      reps[half_way] = fast_rep_candidate(0.5 * (static_cast<double>(predicted) + projected));
+      // Their distortions four at a time; the target's is shared by the paths.
+      const std::array<double, 4> lane_rep{
+          static_cast<double>(reps[0]), static_cast<double>(reps[1]), static_cast<double>(reps[2]),
+          static_cast<double>(reps[half_way])};
+      std::array<double, 4> lane_d{};
+      std::uint32_t lane_valid = 0xF;
+      if (max_ratio[pu] * std::max(std::max(std::fabs(lane_rep[0]), std::fabs(lane_rep[1])),
+                                   std::max(std::fabs(lane_rep[2]), std::fabs(lane_rep[3]))) <
+          limit) {
+        distortion_lanes(&ratios[pu * count], y.data(), step.data(), count, lane_rep.data(),
+                         lane_d.data());
+        for (std::size_t l = 0; l < 4; ++l) lane_d[l] *= lambda_q8_;
+      } else {
+        lane_valid = 0;
+        for (std::size_t l = 0; l < 4; ++l)
+          lane_valid |= static_cast<std::uint32_t>(distortion(pu, lane_rep[l], lane_d[l])) << l;
+      }
+      open = (lane_valid & 7) | (lane_valid >> 3) << half_way;
+      cost[0] = base + rep_delta_cost(reps[0] - predicted) + lane_d[0];
+      cost[1] = base + delta_costs[kDeltaTable] + lane_d[1];
+      cost[2] = base + rep_delta_cost(reps[2] - predicted) + lane_d[2];
+      cost[half_way] = base + rep_delta_cost(reps[half_way] - predicted) + lane_d[3];
+      std::uint32_t repeat = bit(reps[1] == reps[0]) << 1;
+      repeat |= (bit(reps[2] == reps[0]) | bit(reps[2] == reps[1])) << 2;
+      if (has_target) {
+        reps[3] = f.target[rep_i];
+        double d = 0;
+        open |= static_cast<std::uint32_t>(target_cost(pu, d)) << 3;
+        cost[3] = base + rep_delta_cost(reps[3] - predicted) + d;
+        repeat |= (bit(reps[3] == reps[0]) | bit(reps[3] == reps[1]) | bit(reps[3] == reps[2]))
+                  << 3;
+      }
+      std::uint32_t mid_repeat = bit(reps[half_way] == reps[0]) | bit(reps[half_way] == reps[1]) |
+                                 bit(reps[half_way] == reps[2]);
+      if (has_target) mid_repeat |= bit(reps[4] == reps[3]);
+      repeat |= mid_repeat << half_way;
+      open &= ~repeat;
+    }
+    // The slots past the last rep level are not open: their prices need no test.
+    open &= bit(cost[0] <= worst_cost) | bit(cost[1] <= worst_cost) << 1 |
+            bit(cost[2] <= worst_cost) << 2 | bit(cost[3] <= worst_cost) << 3 |
+            bit(cost[4] <= worst_cost) << 4;
+    for (; open != 0; open &= open - 1) {
+      const auto r = static_cast<std::size_t>(std::countr_zero(open));
+      const auto order = static_cast<std::uint32_t>(order0 + r);
+      if (could_keep(cost[r], order)) offer(candidate(h, p, reps[r], cost[r], order));
+    }
+  };
+  // First every path with its own pattern (most paths go on as they are: switching
+  // costs bits), then the rest. The patterns tried on a path are the three best
+  // projections (slots 0 to 2) and the path's own (slot 3 when not among them).
+  for (std::size_t h = 0; h < from.size(); ++h) {
+    const int own = from[h].pattern;
+    if (own < 0) continue;
+    const std::size_t slot = top[0] == own ? 0 : top[1] == own ? 1 : top[2] == own ? 2 : 3;
+    expand(h, slot, own);
+  }
+  for (std::size_t h = 0; h < from.size(); ++h) {
+    // The paths come in order of price, and no extension costs less than its path.
+    if (!could_keep(from[h].cost, static_cast<std::uint32_t>(h * 32))) break;
+    for (std::size_t s = 0; s < 3; ++s)
+      if (top[s] >= 0 && top[s] != from[h].pattern) expand(h, s, top[s]);
+  }
+  if (kept == 0) {
+    // Every prediction overflowed (an extreme codebook): rep 0 predicts 0 everywhere.
+    for (std::size_t h = 0; h < from.size(); ++h) {
+      const auto order = static_cast<std::uint32_t>(h * 32);
+      if (could_keep(from[h].cost, order)) offer(candidate(h, 0, 0, from[h].cost, order));
+    }
+  }
+  for (std::size_t q = 0; q < kept; ++q) ordered_[q] = kept_[rank_slot(q)];
+  return kept;
 }
 
 }  // namespace fapx::codec

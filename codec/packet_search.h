@@ -12,6 +12,19 @@
 
 namespace fapx::codec {
 
+// Candidates of one layer gathered for the lanes' choice (codec/packet_search_lanes.cpp):
+// structure of arrays in blocks of 8.
+struct PacketSearchCandidates {
+  static constexpr std::size_t kMax = 4 * 5 * 8;  // pattern slots x rep slots x paths
+  static constexpr std::size_t kBlocks = kMax / 8;
+  alignas(64) double cost[kMax];
+  alignas(64) std::int64_t order[kMax];
+  alignas(64) std::int64_t rep[kMax];
+  alignas(64) std::int64_t from_rep[kMax];  // the rep of the path it continues
+  alignas(64) std::int64_t pattern[kMax];
+  std::size_t count = 0;
+};
+
 // Patterns only: the (pattern, rep_level) of every region over all the frames of a packet
 // at once, a beam search along each region's frames, instead of frame by frame. A packet
 // is written when its last frame has been coded, so choosing it whole adds no delay.
@@ -31,6 +44,13 @@ class PacketSearch {
   void add_frame(const std::bitset<kFapCount>& mask, const std::array<double, kFapCount>& scaled,
                  const std::array<std::int64_t, kFapCount>& target);
   void solve();
+  // Whether inter frames' layers are chosen in AVX-512 lanes, one lane per path
+  // (codec/packet_search_lanes.cpp), where the processor has them and the beam is at most
+  // 8: the same choices as without (tests run both).
+  static bool lanes_available();
+  void set_lanes(bool on) { lanes_ = on && lanes_available(); }
+  // Layers chosen in lanes since construction (tests: that they apply).
+  std::size_t layers_in_lanes() const { return layers_in_lanes_; }
   // After solve(): the choice for region k (active) in frame t of the packet.
   const RegionSyntax& decision(std::size_t t, std::size_t k) const { return frame_[t].choice[k]; }
   // The rep_level prediction the search priced that choice against (inter frames): the
@@ -73,11 +93,36 @@ class PacketSearch {
   static std::int64_t rep_velocity_of(const Path& path) {
     return path.have_change && path.err_velocity < path.err_hold ? path.last_change : 0;
   }
+  // What the pricing of one active frame of one region reads: the frame's masked FAPs of
+  // the region and each pattern's projection on them.
+  struct Layer {
+    const FrameRecord* frame = nullptr;
+    std::size_t count = 0;  // masked FAPs of the region
+    std::size_t patterns = 0;
+    const double* ratios = nullptr;  // [pattern x count + c]
+    std::array<double, kFapCount> y{}, step{};
+    std::array<double, wire::kMaxPatternsPerRegion> num{}, den{}, max_ratio{};
+    std::array<int, 3> top{};  // the three patterns of least projection error (-1: none)
+    const std::size_t* rep_fap_index = nullptr;  // [pattern]
+    const std::uint32_t* pattern_costs = nullptr;
+    const std::uint32_t* delta_costs = nullptr;
+    const IntModel* rep_delta = nullptr;
+  };
   void solve_region(std::size_t k);
+  std::size_t price_one_by_one(const Layer& layer, const std::vector<Path>& from, bool intra,
+                               std::uint32_t rep_floor, const RegionModels& models);
+  // An inter frame's layer with a full beam of paths continued in vector lanes: fills
+  // ordered_ with the beam's candidates and returns true, or false where the lanes do not
+  // apply (the caller then prices the layer one candidate at a time).
+  bool select_in_lanes(const Layer& layer, const std::vector<Path>& from);
+  Layer layer_;  // reused: its tables are large
+  PacketSearchCandidates bound_set_lanes_, survivors_lanes_;
 
   const CodingParams* params_;
   double lambda_q8_;
   std::size_t beam_;
+  bool lanes_ = false;  // select_in_lanes() where it applies
+  std::size_t layers_in_lanes_ = 0;
   // Reused from region to region and packet to packet (no allocation once warm).
   std::vector<Path> start_;  // the one empty path before the first frame
   // Per pattern, the price of the distortion at its rep FAP's target, for the frame and
@@ -87,8 +132,9 @@ class PacketSearch {
   std::vector<double> target_cost_;
   std::vector<std::uint8_t> target_valid_;
   std::vector<Kept> kept_;
-  std::vector<std::uint64_t> kept_key_;       // a hash of each kept candidate's state
-  std::vector<std::uint32_t> ranked_;         // beams over 8: the slot of each rank
+  std::vector<Kept> ordered_;            // the layer's kept candidates in order of (price, number)
+  std::vector<std::uint64_t> kept_key_;  // a hash of each kept candidate's state
+  std::vector<std::uint32_t> ranked_;    // beams over 8: the slot of each rank
   std::vector<std::int64_t> path_predicted_;  // per path of the previous frame
   std::vector<std::size_t> active_frames_;
   std::vector<double> gathered_ratio_;

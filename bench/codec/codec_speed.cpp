@@ -14,9 +14,11 @@
 // (`perf record build/bench/codec/codec_speed --decode-only`). codec_speed --encode-only [FRAMES]
 // [REPEATS]: the four rows of the 68-FAP tracks, each encoded REPEATS times (default 5), the
 // fastest and the mean printed with the stream's CRC-32 (single encodes vary too much on a shared
-// machine to compare builds). codec_speed --lanes [FRAMES] [REPEATS]: the packet lanes alone
-// (codec/packet_lanes.h, 16 packets at a time: syntax and levels), per frame, against the
-// one-packet decoder's decode_frame(), reconstruct_levels(), advance_state() and levels_to_fapu().
+// machine to compare builds); --patterns-only: its two patterns-only rows alone; --scalar-search:
+// the searches without their AVX-512 kernels (the same streams). codec_speed --lanes [FRAMES]
+// [REPEATS]: the packet lanes alone (codec/packet_lanes.h, 16 packets at a time: syntax and
+// levels), per frame, against the one-packet decoder's decode_frame(), reconstruct_levels(),
+// advance_state() and levels_to_fapu().
 #include <time.h>
 #include <zlib.h>
 
@@ -107,7 +109,8 @@ double cpu_seconds() {
 // The track coded at Q = 1 or patterns-only with the default codebook; *seconds gets the
 // encoder's thread CPU time.
 std::vector<std::uint8_t> encode_stream(const std::vector<fapx::FapFrame>& track,
-                                        bool patterns_only, double* seconds) {
+                                        bool patterns_only, double* seconds,
+                                        bool vector_search = true) {
   fapx::EncodeOptions options;
   options.quant = 1;
   options.patterns_only = patterns_only;
@@ -117,6 +120,7 @@ std::vector<std::uint8_t> encode_stream(const std::vector<fapx::FapFrame>& track
   fapx::StreamEncoder encoder(fapx::TrackInfo{"2.1", "speed", 25}, fapx::default_codebook(),
                               options);
   encoder.set_keep_frame_info(false);
+  encoder.set_vector_pricing(vector_search);
   for (std::size_t f = 0; f < track.size(); ++f)
     encoder.push(track[f], static_cast<long>(f), stream);
   encoder.finish(stream);
@@ -289,13 +293,13 @@ void decode_only(const char* name, const std::vector<fapx::FapFrame>& track, boo
 
 // The encoder alone, `repeats` times.
 void encode_only(const char* name, const std::vector<fapx::FapFrame>& track, bool patterns_only,
-                 int repeats) {
+                 int repeats, bool vector_search) {
   double fastest = 0;
   double total = 0;
   unsigned long crc = 0;
   for (int r = 0; r < repeats; ++r) {
     double s = 0;
-    const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &s);
+    const std::vector<std::uint8_t> stream = encode_stream(track, patterns_only, &s, vector_search);
     crc = crc32(0, stream.data(), static_cast<uInt>(stream.size()));
     total += s;
     if (r == 0 || s < fastest) fastest = s;
@@ -402,20 +406,22 @@ std::vector<fapx::FapFrame> make_real_track(long frames) {
 }
 
 // The target's rows: each generated track of all 68 FAPs at Q=1, then patterns-only.
+// patterns_only_rows: those two rows alone (for profiling the packet search).
 template <typename Row>
-void for_each_68_fap_row(long frames, Row row) {
+void for_each_68_fap_row(long frames, Row row, bool patterns_only_rows = false) {
   const auto keyframes = make_keyframe_track(frames);
-  row("keyframe", keyframes, false);
+  if (!patterns_only_rows) row("keyframe", keyframes, false);
   row("keyframe", keyframes, true);
   const auto noisy = make_noisy_track(frames);
-  row("noisy", noisy, false);
+  if (!patterns_only_rows) row("noisy", noisy, false);
   row("noisy", noisy, true);
 }
 
 constexpr const char* kUsage =
     "usage: codec_speed [FRAMES [REPEATS]]      encode and decode rows (default 200000 3)\n"
     "       codec_speed --decode-only [FRAMES [REPEATS]]   decoding alone (default 50000 10)\n"
-    "       codec_speed --encode-only [FRAMES [REPEATS]]   encoding alone (default 50000 5)\n"
+    "       codec_speed --encode-only [--patterns-only] [--scalar-search] [FRAMES [REPEATS]]\n"
+    "                                           encoding alone (default 50000 5)\n"
     "       codec_speed --lanes [FRAMES [REPEATS]]         the packet lanes alone (default 50000 "
     "10)\n"
     "       codec_speed --coder                 the integer coder alone\n";
@@ -454,12 +460,28 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc > 1 && std::string_view(argv[1]) == "--encode-only") {
-    const long frames = count_argument(argc, argv, 2, 50000);
-    const int repeats = static_cast<int>(count_argument(argc, argv, 3, 5));
+    int first = 2;
+    bool patterns_only_rows = false;
+    bool vector_search = true;
+    for (; first < argc && argv[first][0] == '-'; ++first) {
+      if (std::string_view(argv[first]) == "--patterns-only") {
+        patterns_only_rows = true;
+      } else if (std::string_view(argv[first]) == "--scalar-search") {
+        vector_search = false;
+      } else {
+        std::fprintf(stderr, "codec_speed: unknown option '%s'\n%s", argv[first], kUsage);
+        return 2;
+      }
+    }
+    const long frames = count_argument(argc, argv, first, 50000);
+    const int repeats = static_cast<int>(count_argument(argc, argv, first + 1, 5));
     std::printf("codec_speed --encode-only: thread CPU time, all 68 FAPs, default codebook\n");
-    for_each_68_fap_row(frames, [&](const char* name, const auto& track, bool patterns_only) {
-      encode_only(name, track, patterns_only, repeats);
-    });
+    for_each_68_fap_row(
+        frames,
+        [&](const char* name, const auto& track, bool patterns_only) {
+          encode_only(name, track, patterns_only, repeats, vector_search);
+        },
+        patterns_only_rows);
     return 0;
   }
   if (argc > 1 && std::string_view(argv[1]) == "--lanes") {

@@ -303,12 +303,16 @@ std::vector<std::array<std::int64_t, 3>> reference_region(const codec::CodingPar
   return out;
 }
 
-// Every packet of the track through both, packets of `period` frames.
-void expect_same_as_reference(const Track& track, const Codebook& codebook, std::size_t period,
-                              std::size_t beam, const std::string& what) {
+// Every packet of the track through both, packets of `period` frames; lanes: the search's
+// AVX-512 layers where they apply (else every layer candidate by candidate). Returns how
+// many layers the lanes chose.
+std::size_t expect_same_as_reference(const Track& track, const Codebook& codebook,
+                                     std::size_t period, std::size_t beam, bool lanes,
+                                     const std::string& what, std::size_t* layers = nullptr) {
   const codec::CodingParams params = codec::make_coding_params(
       codebook, wire::kQuantModeFapQuant, 1, 0, true, track.frames.front().mask, "test");
   codec::PacketSearch search(params, kDefaultPatternsOnlyLambda, beam);
+  search.set_lanes(lanes);
   std::size_t compared = 0;
   for (std::size_t first = 0; first < track.frames.size(); first += period) {
     std::vector<PacketFrame> frames;
@@ -332,16 +336,37 @@ void expect_same_as_reference(const Track& track, const Codebook& codebook, std:
       for (std::size_t t = 0; t < frames.size(); ++t) {
         if (expected[t][0] < 0) continue;
         const codec::RegionSyntax& got = search.decision(t, k);
-        ASSERT_EQ(got.pattern, expected[t][0]) << what << " frame " << first + t << " region " << k;
-        ASSERT_EQ(got.rep, expected[t][1]) << what << " frame " << first + t << " region " << k;
+        EXPECT_EQ(got.pattern, expected[t][0]) << what << " frame " << first + t << " region " << k;
+        EXPECT_EQ(got.rep, expected[t][1]) << what << " frame " << first + t << " region " << k;
         if (t > 0) {
-          ASSERT_EQ(search.predicted_rep(t, k), expected[t][2]) << what << " frame " << first + t;
+          EXPECT_EQ(search.predicted_rep(t, k), expected[t][2]) << what << " frame " << first + t;
         }
+        if (got.pattern != expected[t][0] || got.rep != expected[t][1]) return 0;
         ++compared;
       }
     }
   }
   EXPECT_GT(compared, 0u) << what;
+  if (layers != nullptr) *layers = compared;
+  return search.layers_in_lanes();
+}
+
+// Both ways of choosing a layer against the reference. Where the lanes exist (AVX-512,
+// beams up to 8) they must choose at least min_share of the layers (a lanes layer that
+// gives up is priced one by one: right, but slow).
+void expect_both_same_as_reference(const Track& track, const Codebook& codebook, std::size_t period,
+                                   std::size_t beam, double min_share, const std::string& what) {
+  EXPECT_EQ(expect_same_as_reference(track, codebook, period, beam, false, what + " one by one"),
+            0u);
+  std::size_t layers = 0;
+  const std::size_t in_lanes =
+      expect_same_as_reference(track, codebook, period, beam, true, what + " lanes", &layers);
+  if (codec::PacketSearch::lanes_available() && beam <= 8) {
+    EXPECT_GE(static_cast<double>(in_lanes), min_share * static_cast<double>(layers))
+        << what << ": " << in_lanes << " of " << layers << " layers in lanes";
+  } else {
+    EXPECT_EQ(in_lanes, 0u) << what;
+  }
 }
 
 TEST(PacketSearch, ChoosesAsThePlainSearchOnGeneratedTracks) {
@@ -351,10 +376,13 @@ TEST(PacketSearch, ChoosesAsThePlainSearchOnGeneratedTracks) {
     so.seed = seed;
     so.noise = seed * 3.0;
     const Track track = testing::synth_track(so);
-    // 12: beams over 8 rank their paths another way (PacketSearch::ranked_).
+    // 12: beams over 8 rank their paths another way (PacketSearch::ranked_), and have no
+    // lanes. With every FAP present, the lanes choose every inter frame's layer but the
+    // second of each 25-frame packet (the beam is not full yet): 23 of 25 at beam 8.
     for (std::size_t beam : {std::size_t{1}, std::size_t{3}, std::size_t{8}, std::size_t{12}})
-      expect_same_as_reference(track, codebook, 25, beam,
-                               "seed " + std::to_string(seed) + " beam " + std::to_string(beam));
+      expect_both_same_as_reference(
+          track, codebook, 25, beam, 0.9,
+          "seed " + std::to_string(seed) + " beam " + std::to_string(beam));
   }
 }
 
@@ -364,8 +392,10 @@ TEST(PacketSearch, ChoosesAsThePlainSearchOnTheRealTracks) {
   for (const auto& entry : std::filesystem::directory_iterator(data / "fap" / "xface")) {
     if (entry.path().extension() != ".fap") continue;
     const Track track = read_fap_file(entry.path()).track;
-    expect_same_as_reference(track, default_codebook(), 25, kDefaultPacketSearchBeam,
-                             entry.path().filename().string());
+    // Regions that come and go, and beams short of 8 distinct states, leave about a
+    // quarter of the layers to the one-by-one pricing.
+    expect_both_same_as_reference(track, default_codebook(), 25, kDefaultPacketSearchBeam, 0.65,
+                                  entry.path().filename().string());
     ++tracks;
   }
   EXPECT_GT(tracks, 0u);
