@@ -261,10 +261,10 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
     }
     __m512d d[kRepSlots];
     if (s < 3) {
-      // round(R*) and the target are the same on every path: summed once.
       const double* ratio = &L.ratios[static_cast<std::size_t>(L.top[s]) * L.count];
       distortions<true, 0b10110>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
                                  L.count, level_d, d);
+      // round(R*) and the target are the same on every path: summed once.
       d[0] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
                                           static_cast<double>(fast_rep_candidate(projected[0]))));
       if (has_target != 0)
@@ -277,28 +277,31 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
     // Prices: the path's, the pattern index's, the rep_delta's, then the distortion's.
     const __m512d base = _mm512_add_pd(cost_v, _mm512_load_pd(pattern_cost));
     for (std::size_t r = 0; r < kRepSlots; ++r) {
-      const __m512i delta = _mm512_sub_epi64(level[r], predicted_v);
-      const __mmask8 tabled =
-          _mm512_cmp_epi64_mask(delta, _mm512_set1_epi64(-kDeltaTable), _MM_CMPINT_NLT) &
-          _mm512_cmp_epi64_mask(delta, _mm512_set1_epi64(kDeltaTable), _MM_CMPINT_LE);
-      alignas(32) std::uint32_t delta_cost[kLanes];
-      _mm256_store_si256(
-          reinterpret_cast<__m256i*>(delta_cost),
-          _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), tabled,
-                                      _mm512_add_epi64(delta, _mm512_set1_epi64(kDeltaTable)),
-                                      L.delta_costs, 4));
-      const __mmask8 untabled = lanes & ~tabled;
-      if (untabled != 0) {
-        alignas(64) std::int64_t deltas[kLanes];
-        _mm512_store_si512(deltas, delta);
-        for (unsigned m = untabled; m != 0; m &= m - 1) {
-          const auto l = static_cast<std::size_t>(__builtin_ctz(m));
-          delta_cost[l] = int_cost_q8(*L.rep_delta, deltas[l]);
+      // rep_delta's price: tabled near 0 (the prediction's own is 0), else int_cost_q8().
+      __m512d delta_cost = _mm512_set1_pd(static_cast<double>(L.delta_costs[kDeltaTable]));
+      if (r != 1) {
+        const __m512i delta = _mm512_sub_epi64(level[r], predicted_v);
+        const __mmask8 tabled =
+            _mm512_cmp_epi64_mask(delta, _mm512_set1_epi64(-kDeltaTable), _MM_CMPINT_NLT) &
+            _mm512_cmp_epi64_mask(delta, _mm512_set1_epi64(kDeltaTable), _MM_CMPINT_LE);
+        __m256i costs = _mm512_mask_i64gather_epi32(
+            _mm256_setzero_si256(), tabled, _mm512_add_epi64(delta, _mm512_set1_epi64(kDeltaTable)),
+            L.delta_costs, 4);
+        const __mmask8 untabled = lanes & ~tabled;
+        if (untabled != 0) {
+          alignas(64) std::int64_t deltas[kLanes];
+          alignas(32) std::uint32_t patched[kLanes];
+          _mm512_store_si512(deltas, delta);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(patched), costs);
+          for (unsigned m = untabled; m != 0; m &= m - 1) {
+            const auto l = static_cast<std::size_t>(__builtin_ctz(m));
+            patched[l] = int_cost_q8(*L.rep_delta, deltas[l]);
+          }
+          costs = _mm256_load_si256(reinterpret_cast<const __m256i*>(patched));
         }
+        delta_cost = _mm512_cvtepu32_pd(costs);
       }
-      const __m512d rate = _mm512_add_pd(
-          base,
-          _mm512_cvtepu32_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(delta_cost))));
+      const __m512d rate = _mm512_add_pd(base, delta_cost);
       _mm512_store_pd(cost[s][r], _mm512_add_pd(rate, _mm512_mul_pd(d[r], lambda)));
       _mm512_store_si512(rep[s][r], level[r]);
     }
