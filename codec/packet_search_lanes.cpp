@@ -213,46 +213,66 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
   }
 
   using Candidates = PacketSearchCandidates;
+  // Each path's row of the pattern_index prices, and the paths whose own pattern is among
+  // the three best projections (slot 3 holds the others').
+  const __m512i own_row = _mm512_mullo_epi64(_mm512_add_epi64(own_v, _mm512_set1_epi64(1)),
+                                             _mm512_set1_epi64(static_cast<long long>(patterns)));
+  unsigned own_in_top = 0;
+  for (std::size_t h = 0; h < paths; ++h) own_in_top |= static_cast<unsigned>(own_slot[h] < 3) << h;
   // Every slot's candidates: price, rep level, number, and the lanes that offer them.
   alignas(64) double cost[kPatternSlots][kRepSlots][kLanes];
   alignas(64) std::int64_t rep[kPatternSlots][kRepSlots][kLanes];
   alignas(64) std::int64_t order[kPatternSlots][kRepSlots][kLanes];
   __mmask8 open[kPatternSlots][kRepSlots] = {};
   for (std::size_t s = 0; s < kPatternSlots; ++s) {
-    // The slot's pattern per lane, with its projection, largest ratio and target.
-    alignas(64) double projected[kLanes], max_ratio[kLanes], pattern_cost[kLanes];
-    alignas(64) std::int64_t target[kLanes], ratio_index[kLanes];
+    // The slot's pattern per lane, with its projection, largest ratio and target: the same
+    // on every path in the three best projections' slots.
     __mmask8 lanes = live;
     __mmask8 has_target = 0;
-    for (std::size_t h = 0; h < kLanes; ++h) {
-      const auto own_h = static_cast<int>(own[h]);
-      const int p = s < 3 ? L.top[s] : own_h;
-      if (s == 3 && (own_h == L.top[0] || own_h == L.top[1] || own_h == L.top[2]))
-        lanes &= static_cast<__mmask8>(~(1u << h));
-      const auto pu = static_cast<std::size_t>(std::max(p, 0));
-      projected[h] = projection[pu];
-      max_ratio[h] = L.max_ratio[pu];
-      const std::size_t rep_i = L.rep_fap_index[pu];
-      target[h] = f.target[rep_i];
-      has_target |= static_cast<__mmask8>(static_cast<unsigned>(f.mask.test(rep_i)) << h);
-      pattern_cost[h] =
-          static_cast<double>(L.pattern_costs[static_cast<std::size_t>(own_h + 1) * patterns + pu]);
-      ratio_index[h] = static_cast<std::int64_t>(pu * L.count);
+    __m512d projected_v, max_ratio_v;
+    __m512i target_v, pattern_v;
+    alignas(64) std::int64_t ratio_index[kLanes];
+    if (s < 3) {
+      if (L.top[s] < 0) continue;
+      const auto p = static_cast<std::size_t>(L.top[s]);
+      const std::size_t rep_i = L.rep_fap_index[p];
+      projected_v = _mm512_set1_pd(projection[p]);
+      max_ratio_v = _mm512_set1_pd(L.max_ratio[p]);
+      target_v = _mm512_set1_epi64(f.target[rep_i]);
+      has_target = f.mask.test(rep_i) ? lanes : 0;
+      pattern_v = _mm512_set1_epi64(L.top[s]);
+    } else {
+      lanes &= static_cast<__mmask8>(~own_in_top);
+      if (lanes == 0) continue;
+      alignas(64) double projected[kLanes], max_ratio[kLanes];
+      alignas(64) std::int64_t target[kLanes];
+      for (std::size_t h = 0; h < kLanes; ++h) {
+        const auto pu = static_cast<std::size_t>(own[h]);
+        projected[h] = projection[pu];
+        max_ratio[h] = L.max_ratio[pu];
+        const std::size_t rep_i = L.rep_fap_index[pu];
+        target[h] = f.target[rep_i];
+        has_target |= static_cast<__mmask8>(static_cast<unsigned>(f.mask.test(rep_i)) << h);
+        ratio_index[h] = static_cast<std::int64_t>(pu * L.count);
+      }
+      has_target &= lanes;
+      projected_v = _mm512_load_pd(projected);
+      max_ratio_v = _mm512_load_pd(max_ratio);
+      target_v = _mm512_load_si512(target);
+      pattern_v = own_v;
     }
-    if (s < 3 && L.top[s] < 0) lanes = 0;
-    if (lanes == 0) continue;
-    has_target &= lanes;
-    const __m512d projected_v = _mm512_load_pd(projected);
+    // The pattern_index price from each path's own pattern.
+    const __m512d pattern_cost = _mm512_cvtepu32_pd(
+        _mm512_i64gather_epi32(_mm512_add_epi64(own_row, pattern_v), L.pattern_costs, 4));
     __m512i level[kRepSlots];
     level[0] = rep_candidates(projected_v);
     level[1] = predicted_v;
     level[2] = rep_v;
-    level[3] = _mm512_load_si512(target);
+    level[3] = target_v;
     level[4] =
         rep_candidates(_mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_add_pd(predicted_d, projected_v)));
     __m512d level_d[kRepSlots];
     // Levels within range at every FAP (max |ratio| x |rep| < 2^40), else priced one by one.
-    const __m512d max_ratio_v = _mm512_load_pd(max_ratio);
     for (std::size_t r = 0; r < kRepSlots; ++r) {
       level_d[r] = _mm512_cvtepi64_pd(level[r]);
       const __mmask8 in_range = _mm512_cmp_pd_mask(
@@ -265,17 +285,18 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
       distortions<true, 0b10110>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
                                  L.count, level_d, d);
       // round(R*) and the target are the same on every path: summed once.
+      const auto p = static_cast<std::size_t>(L.top[s]);
       d[0] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
-                                          static_cast<double>(fast_rep_candidate(projected[0]))));
+                                          static_cast<double>(fast_rep_candidate(projection[p]))));
       if (has_target != 0)
         d[3] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
-                                            static_cast<double>(target[0])));
+                                            static_cast<double>(f.target[L.rep_fap_index[p]])));
     } else {
       distortions<false, 0b11111>(L.ratios, 0, _mm512_load_si512(ratio_index), L.y.data(),
                                   L.step.data(), L.count, level_d, d);
     }
     // Prices: the path's, the pattern index's, the rep_delta's, then the distortion's.
-    const __m512d base = _mm512_add_pd(cost_v, _mm512_load_pd(pattern_cost));
+    const __m512d base = _mm512_add_pd(cost_v, pattern_cost);
     for (std::size_t r = 0; r < kRepSlots; ++r) {
       // rep_delta's price: tabled near 0 (the prediction's own is 0), else int_cost_q8().
       __m512d delta_cost = _mm512_set1_pd(static_cast<double>(L.delta_costs[kDeltaTable]));
