@@ -48,6 +48,9 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
   full_ratio_.resize(params.regions.size());
   full_den_.resize(params.regions.size());
   full_max_ratio_.resize(params.regions.size());
+  full_ratio_by_fap_.resize(params.regions.size());
+  full_den_padded_.resize(params.regions.size());
+  full_max_ratio_padded_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -72,6 +75,19 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
         full_den_[k][p] += r * r;
         full_max_ratio_[k][p] = std::max(full_max_ratio_[k][p], std::fabs(r));
       }
+    }
+    // The same ratios [c x padded + pattern], the patterns padded to a multiple of 8 (zero
+    // ratios), with their sums and largest magnitudes: for project_in_lanes().
+    const std::size_t padded = (n + 7) / 8 * 8;
+    const std::size_t faps = region.faps.size();
+    full_ratio_by_fap_[k].assign(faps * padded, 0.0);
+    full_den_padded_[k].assign(padded, 0.0);
+    full_max_ratio_padded_[k].assign(padded, 0.0);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t c = 0; c < faps; ++c)
+        full_ratio_by_fap_[k][c * padded + p] = region.patterns[p].ratio[c];
+      full_den_padded_[k][p] = full_den_[k][p];
+      full_max_ratio_padded_[k][p] = full_max_ratio_[k][p];
     }
     rep_fap_index_[k].resize(n);
     for (std::size_t p = 0; p < n; ++p)
@@ -160,32 +176,38 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     top = {-1, -1, -1};
     std::array<double, 3> top_error{};  // theirs (+inf for none)
     top_error.fill(std::numeric_limits<double>::infinity());
-    for (std::size_t p = 0; p < patterns; ++p) {
-      const double* ratio = &ratios[p * count];
-      double a = 0;
-      if (all_faps) {
-        for (std::size_t c = 0; c < count; ++c) a += ratio[c] * y[c];
-        den[p] = full_den_[k][p];
-        max_ratio[p] = full_max_ratio_[k][p];
-      } else {
-        const std::vector<double>& pattern_ratio = region.patterns[p].ratio;
-        double* gathered = &gathered_ratio_[p * count];
-        double b = 0, m = 0;
-        for (std::size_t c = 0; c < count; ++c) {
-          const double r = pattern_ratio[fap_j[c]];
-          gathered[c] = r;
-          a += r * y[c];
-          b += r * r;
-          m = std::max(m, std::fabs(r));
+    if (all_faps && lanes_) {
+      project_in_lanes(L, k, sum_y2, error.data());
+    } else {
+      for (std::size_t p = 0; p < patterns; ++p) {
+        const double* ratio = &ratios[p * count];
+        double a = 0;
+        if (all_faps) {
+          for (std::size_t c = 0; c < count; ++c) a += ratio[c] * y[c];
+          den[p] = full_den_[k][p];
+          max_ratio[p] = full_max_ratio_[k][p];
+        } else {
+          const std::vector<double>& pattern_ratio = region.patterns[p].ratio;
+          double* gathered = &gathered_ratio_[p * count];
+          double b = 0, m = 0;
+          for (std::size_t c = 0; c < count; ++c) {
+            const double r = pattern_ratio[fap_j[c]];
+            gathered[c] = r;
+            a += r * y[c];
+            b += r * r;
+            m = std::max(m, std::fabs(r));
+          }
+          den[p] = b;
+          max_ratio[p] = m;
         }
-        den[p] = b;
-        max_ratio[p] = m;
+        num[p] = a;
+        const double b = den[p];
+        error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
       }
-      num[p] = a;
-      const double b = den[p];
-      error[p] = b > 0 ? sum_y2 - a * a / b : sum_y2;
-      // Carried through the slots, swapped into one that is empty or of more error (the
-      // one displaced carried on), without a branch.
+    }
+    // Each pattern in turn carried through the slots, swapped into one that is empty or of
+    // more error (the one displaced carried on), without a branch.
+    for (std::size_t p = 0; p < patterns; ++p) {
       int candidate = static_cast<int>(p);
       double candidate_error = error[p];
       for (std::size_t i = 0; i < 3; ++i) {

@@ -115,6 +115,10 @@ class PacketSearch {
   // ordered_ with the beam's candidates and returns true, or false where the lanes do not
   // apply (the caller then prices the layer one candidate at a time).
   bool select_in_lanes(const Layer& layer, const std::vector<Path>& from);
+  // With every FAP of region k masked: num, den and max_ratio of the layer and each
+  // pattern's projection error, 8 patterns at a time in AVX-512 lanes (the same values as
+  // solve_region()'s loop).
+  void project_in_lanes(Layer& layer, std::size_t k, double sum_y2, double* error);
   Layer layer_;  // reused: its tables are large
   PacketSearchCandidates bound_set_lanes_, survivors_lanes_;
 
@@ -152,6 +156,11 @@ class PacketSearch {
   std::vector<std::vector<double>> full_ratio_;
   std::vector<std::vector<double>> full_den_;
   std::vector<std::vector<double>> full_max_ratio_;
+  // The same, [region][c x padded + pattern] and [region][pattern], the patterns padded to
+  // a multiple of 8: project_in_lanes() reads 8 patterns at a time.
+  std::vector<std::vector<double>> full_ratio_by_fap_;
+  std::vector<std::vector<double>> full_den_padded_;
+  std::vector<std::vector<double>> full_max_ratio_padded_;
 };
 
 }  // namespace fapx::codec

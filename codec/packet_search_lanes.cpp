@@ -425,12 +425,35 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
   return true;
 }
 
+FAPX_SEARCH_TARGET void PacketSearch::project_in_lanes(Layer& L, std::size_t k, double sum_y2,
+                                                       double* error) {
+  const std::size_t patterns = L.patterns;
+  const std::size_t padded = (patterns + kLanes - 1) / kLanes * kLanes;
+  const double* ratios = full_ratio_by_fap_[k].data();
+  const __m512d sum = _mm512_set1_pd(sum_y2);
+  for (std::size_t p = 0; p < padded; p += kLanes) {
+    __m512d num = _mm512_setzero_pd();
+    for (std::size_t c = 0; c < L.count; ++c)
+      num = _mm512_add_pd(
+          num, _mm512_mul_pd(_mm512_loadu_pd(&ratios[c * padded + p]), _mm512_set1_pd(L.y[c])));
+    const __m512d den = _mm512_loadu_pd(&full_den_padded_[k][p]);
+    _mm512_storeu_pd(&L.num[p], num);
+    _mm512_storeu_pd(&L.den[p], den);
+    _mm512_storeu_pd(&L.max_ratio[p], _mm512_loadu_pd(&full_max_ratio_padded_[k][p]));
+    // sum_y2 - num^2 / den, or sum_y2 where den is 0.
+    const __mmask8 projects = _mm512_cmp_pd_mask(den, _mm512_setzero_pd(), _CMP_GT_OQ);
+    _mm512_storeu_pd(&error[p], _mm512_mask_sub_pd(sum, projects, sum,
+                                                   _mm512_div_pd(_mm512_mul_pd(num, num), den)));
+  }
+}
+
 #pragma GCC diagnostic pop
 
 #else
 
 bool PacketSearch::lanes_available() { return false; }
 bool PacketSearch::select_in_lanes(const Layer&, const std::vector<Path>&) { return false; }
+void PacketSearch::project_in_lanes(Layer&, std::size_t, double, double*) {}
 
 #endif
 
