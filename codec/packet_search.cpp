@@ -223,10 +223,8 @@ FAPX_AVX2_CLONES void PacketSearch::solve_region(std::size_t k) {
     for (std::size_t h = 0; h < from.size(); ++h)
       path_predicted_[h] = from[h].rep + rep_velocity_of(from[h]);
     ++layer_stamp_;
-    const std::size_t kept = lanes_ && beam_ <= 8 && !intra && layer > 0 && from.size() == beam_ &&
-                                     select_in_lanes(L, from)
-                                 ? beam_
-                                 : price_one_by_one(L, from, intra, rep_floor, models);
+    std::size_t kept = lanes_ && beam_ <= 8 && !intra && layer > 0 ? select_in_lanes(L, from) : 0;
+    if (kept == 0) kept = price_one_by_one(L, from, intra, rep_floor, models);
     // The kept candidates, in order of (price, number), become this frame's paths, their
     // velocity state carried as advance_state() carries the coder's.
     std::vector<Path>& next_paths = paths_[layer];

@@ -111,10 +111,10 @@ class PacketSearch {
   void solve_region(std::size_t k);
   std::size_t price_one_by_one(const Layer& layer, const std::vector<Path>& from, bool intra,
                                std::uint32_t rep_floor, const RegionModels& models);
-  // An inter frame's layer with a full beam of paths continued in vector lanes: fills
-  // ordered_ with the beam's candidates and returns true, or false where the lanes do not
-  // apply (the caller then prices the layer one candidate at a time).
-  bool select_in_lanes(const Layer& layer, const std::vector<Path>& from);
+  // An inter frame's layer continued in vector lanes, one per path: fills ordered_ with
+  // the kept candidates and returns their count, or 0 where the lanes do not apply (the
+  // caller then prices the layer one candidate at a time).
+  std::size_t select_in_lanes(const Layer& layer, const std::vector<Path>& from);
   // With every FAP of region k masked: num, den and max_ratio of the layer and each
   // pattern's projection error, 8 patterns at a time in AVX-512 lanes (the same values as
   // solve_region()'s loop).

@@ -38,8 +38,9 @@ namespace {
 #define FAPX_SEARCH_INLINE FAPX_SEARCH_TARGET __attribute__((always_inline)) inline
 
 constexpr std::size_t kLanes = 8;
-constexpr std::size_t kRepSlots = 5;      // round(R*), prediction, previous, target, half way
-constexpr std::size_t kPatternSlots = 4;  // the three best projections, the path's own
+constexpr std::size_t kRepSlots = 5;       // round(R*), prediction, previous, target, half way
+constexpr std::size_t kPatternSlots = 4;   // the three best projections, the path's own
+constexpr std::size_t kMaxUnbounded = 64;  // candidates ranked without a bound
 
 // copysign(0.5, x) + x: the rounding of round_in_range() and fast_rep_candidate() before
 // its truncation.
@@ -154,8 +155,8 @@ FAPX_SEARCH_INLINE std::size_t first_of_states(const PacketSearchCandidates& c, 
 
 }  // namespace
 
-FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
-                                                      const std::vector<Path>& from) {
+FAPX_SEARCH_TARGET std::size_t PacketSearch::select_in_lanes(const Layer& L,
+                                                             const std::vector<Path>& from) {
   const std::size_t paths = from.size();
   const std::size_t patterns = L.patterns;
   const auto all_paths = static_cast<__mmask8>((1u << paths) - 1);
@@ -172,13 +173,8 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
     path_predicted[h] = path_predicted_[h];
     own[h] = from[h].pattern;
   }
-  // Every pattern priced needs its projection (den > 0), else the layer is priced one by one.
-  for (int p : L.top)
-    if (p >= 0 && !(L.den[static_cast<std::size_t>(p)] > 0)) return false;
-  for (std::size_t h = 0; h < paths; ++h)
-    if (!(L.den[static_cast<std::size_t>(own[h])] > 0)) return false;
 
-  // R* of every pattern (lanes of no pattern: not read).
+  // R* of every pattern (not read where den is 0, nor past the last).
   alignas(64) double projection[wire::kMaxPatternsPerRegion];
   for (std::size_t p = 0; p < patterns; p += kLanes)
     _mm512_store_pd(&projection[p],
@@ -230,13 +226,17 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
     __mmask8 lanes = live;
     __mmask8 has_target = 0;
     __m512d projected_v, max_ratio_v;
+    bool projects = true;  // the slot's pattern, where it is the same on every path
     __m512i target_v, pattern_v;
     alignas(64) std::int64_t ratio_index[kLanes];
     if (s < 3) {
       if (L.top[s] < 0) continue;
       const auto p = static_cast<std::size_t>(L.top[s]);
       const std::size_t rep_i = L.rep_fap_index[p];
-      projected_v = _mm512_set1_pd(projection[p]);
+      // A pattern whose ratios are all 0 on the FAPs present projects nothing: its round(R*)
+      // is each path's level.
+      projects = L.den[p] > 0;
+      projected_v = projects ? _mm512_set1_pd(projection[p]) : _mm512_cvtepi64_pd(rep_v);
       max_ratio_v = _mm512_set1_pd(L.max_ratio[p]);
       target_v = _mm512_set1_epi64(f.target[rep_i]);
       has_target = f.mask.test(rep_i) ? lanes : 0;
@@ -248,7 +248,7 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
       alignas(64) std::int64_t target[kLanes];
       for (std::size_t h = 0; h < kLanes; ++h) {
         const auto pu = static_cast<std::size_t>(own[h]);
-        projected[h] = projection[pu];
+        projected[h] = L.den[pu] > 0 ? projection[pu] : static_cast<double>(path_rep[h]);
         max_ratio[h] = L.max_ratio[pu];
         const std::size_t rep_i = L.rep_fap_index[pu];
         target[h] = f.target[rep_i];
@@ -277,17 +277,24 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
       level_d[r] = _mm512_cvtepi64_pd(level[r]);
       const __mmask8 in_range = _mm512_cmp_pd_mask(
           _mm512_mul_pd(max_ratio_v, _mm512_and_pd(level_d[r], magnitude)), limit, _CMP_LT_OQ);
-      if ((r == 3 ? has_target : lanes) & ~in_range) return false;
+      if ((r == 3 ? has_target : lanes) & ~in_range) return 0;
     }
     __m512d d[kRepSlots];
     if (s < 3) {
       const double* ratio = &L.ratios[static_cast<std::size_t>(L.top[s]) * L.count];
-      distortions<true, 0b10110>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
-                                 L.count, level_d, d);
-      // round(R*) and the target are the same on every path: summed once.
       const auto p = static_cast<std::size_t>(L.top[s]);
-      d[0] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
-                                          static_cast<double>(fast_rep_candidate(projection[p]))));
+      // round(R*) (where the pattern projects) and the target are the same on every path:
+      // summed once.
+      if (projects) {
+        distortions<true, 0b10110>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
+                                   L.count, level_d, d);
+        d[0] =
+            _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
+                                         static_cast<double>(fast_rep_candidate(projection[p]))));
+      } else {
+        distortions<true, 0b10111>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
+                                   L.count, level_d, d);
+      }
       if (has_target != 0)
         d[3] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
                                             static_cast<double>(f.target[L.rep_fap_index[p]])));
@@ -354,8 +361,9 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
   // candidate after the bound can be kept (spec/bitstream.md 11).
   double bound_cost = -std::numeric_limits<double>::infinity();
   std::int64_t bound_order = -1;
+  bool bounded = true;
   std::uint8_t first[kLanes];
-  if (live == all_paths) {
+  if (live == all_paths && paths == beam_) {
     for (std::size_t h = 0; h < paths; ++h) {
       const std::size_t s = own_slot[h];
       const double c = cost[s][1][h];
@@ -379,9 +387,15 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
         bound_set.pattern[i] = own[h];
       }
     }
-    if (first_of_states<true>(bound_set, beam_, first) < beam_) return false;
-    bound_cost = bound_set.cost[first[beam_ - 1]];
-    bound_order = bound_set.order[first[beam_ - 1]];
+    if (first_of_states<true>(bound_set, beam_, first) == beam_) {
+      bound_cost = bound_set.cost[first[beam_ - 1]];
+      bound_order = bound_set.order[first[beam_ - 1]];
+    } else {
+      // Fewer states than the beam holds (a beam not yet full, a region at rest): no bound.
+      bounded = false;
+      bound_cost = std::numeric_limits<double>::infinity();
+      bound_order = std::numeric_limits<std::int64_t>::max();
+    }
   }
 
   // The candidates no later than the bound; the beam is the first of each state among them.
@@ -408,10 +422,12 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
       survivors.count += static_cast<std::size_t>(__builtin_popcount(keep));
     }
   }
+  // Unbounded, many candidates cost more to rank (their square) than to price one by one.
+  if (survivors.count > kMaxUnbounded) return 0;
   const std::size_t found = shared_level ? first_of_states<true>(survivors, beam_, first)
                                          : first_of_states<false>(survivors, beam_, first);
-  if (found < beam_) return false;  // not reached
-  for (std::size_t q = 0; q < beam_; ++q) {
+  if (bounded && found < beam_) return 0;  // not reached
+  for (std::size_t q = 0; q < found; ++q) {
     const std::size_t i = first[q];
     Kept& e = ordered_[q];
     e.cost = survivors.cost[i];
@@ -422,7 +438,7 @@ FAPX_SEARCH_TARGET bool PacketSearch::select_in_lanes(const Layer& L,
     e.state = static_cast<int>(survivors.pattern[i]) * 2 + 1;
   }
   ++layers_in_lanes_;
-  return true;
+  return found;
 }
 
 FAPX_SEARCH_TARGET void PacketSearch::project_in_lanes(Layer& L, std::size_t k, double sum_y2,
@@ -452,7 +468,7 @@ FAPX_SEARCH_TARGET void PacketSearch::project_in_lanes(Layer& L, std::size_t k, 
 #else
 
 bool PacketSearch::lanes_available() { return false; }
-bool PacketSearch::select_in_lanes(const Layer&, const std::vector<Path>&) { return false; }
+std::size_t PacketSearch::select_in_lanes(const Layer&, const std::vector<Path>&) { return 0; }
 void PacketSearch::project_in_lanes(Layer&, std::size_t, double, double*) {}
 
 #endif

@@ -377,11 +377,11 @@ TEST(PacketSearch, ChoosesAsThePlainSearchOnGeneratedTracks) {
     so.noise = seed * 3.0;
     const Track track = testing::synth_track(so);
     // 12: beams over 8 rank their paths another way (PacketSearch::ranked_), and have no
-    // lanes. With every FAP present, the lanes choose every inter frame's layer but the
-    // second of each 25-frame packet (the beam is not full yet): 23 of 25 at beam 8.
+    // lanes. The lanes choose inter frames' layers (24 of 25 per packet), a few of the
+    // packet's second frames left one by one (too many candidates without a bound).
     for (std::size_t beam : {std::size_t{1}, std::size_t{3}, std::size_t{8}, std::size_t{12}})
       expect_both_same_as_reference(
-          track, codebook, 25, beam, 0.9,
+          track, codebook, 25, beam, 0.93,
           "seed " + std::to_string(seed) + " beam " + std::to_string(beam));
   }
 }
@@ -392,9 +392,9 @@ TEST(PacketSearch, ChoosesAsThePlainSearchOnTheRealTracks) {
   for (const auto& entry : std::filesystem::directory_iterator(data / "fap" / "xface")) {
     if (entry.path().extension() != ".fap") continue;
     const Track track = read_fap_file(entry.path()).track;
-    // Regions that come and go, and beams short of 8 distinct states, leave about a
-    // quarter of the layers to the one-by-one pricing.
-    expect_both_same_as_reference(track, default_codebook(), 25, kDefaultPacketSearchBeam, 0.65,
+    // About 92% of the layers on these tracks: all but the intra frames' and a few of the
+    // packets' second frames' (too many candidates to rank without a bound).
+    expect_both_same_as_reference(track, default_codebook(), 25, kDefaultPacketSearchBeam, 0.88,
                                   entry.path().filename().string());
     ++tracks;
   }
