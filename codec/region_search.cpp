@@ -552,19 +552,31 @@ std::uint64_t RegionSearch::price_spatial(const Candidate& cand, std::int64_t re
   return bits;
 }
 
+bool RegionSearch::temporal_settled(std::uint64_t head, std::uint64_t limit, bool held,
+                                    std::int64_t* residual, std::uint64_t* price) const {
+  if (head + temporal_floor_[0] >= limit) {
+    *price = kPruned;
+    return true;
+  }
+  if (!held || !held_bits_known_) return false;
+  if (head + held_bits_ >= limit) {
+    *price = kPruned;
+    return true;
+  }
+  for (std::size_t m = 0; m < count_; ++m) residual[m] = target_[m] - held_[m];
+  *price = head + held_bits_;
+  return true;
+}
+
 std::uint64_t RegionSearch::price_temporal(const Candidate& cand, std::int64_t rep,
                                            std::uint64_t base, std::uint64_t limit,
                                            std::int64_t* residual) {
   const std::uint64_t head = base + mode_temporal_cost_;
-  if (head + temporal_floor_[0] >= limit) return kPruned;
   // No rep motion and a previous level for every FAP: the residual is the same whatever
   // the pattern, so its bits are priced once per region (or bounded, once pruned).
   const bool held = rep == prev_rep_ && all_have_prev_;
-  if (held && held_bits_known_) {
-    if (head + held_bits_ >= limit) return kPruned;
-    for (std::size_t m = 0; m < count_; ++m) residual[m] = target_[m] - held_[m];
-    return head + held_bits_;
-  }
+  std::uint64_t settled = 0;
+  if (temporal_settled(head, limit, held, residual, &settled)) return settled;
   if (held && head + held_bits_floor_ >= limit) return kPruned;
   std::uint64_t bits = head;
   const double rep_d = static_cast<double>(rep);
@@ -612,13 +624,9 @@ std::uint64_t RegionSearch::price_temporal_lanes(const Candidate& cand, std::int
                                                  std::int64_t* residual) {
 #ifdef FAPX_PRICING_KERNELS
   const std::uint64_t head = base + mode_temporal_cost_;
-  if (head + temporal_floor_[0] >= limit) return kPruned;
   const bool held = rep == prev_rep_ && all_have_prev_;
-  if (held && held_bits_known_) {
-    if (head + held_bits_ >= limit) return kPruned;
-    for (std::size_t m = 0; m < count_; ++m) residual[m] = target_[m] - held_[m];
-    return head + held_bits_;
-  }
+  std::uint64_t settled = 0;
+  if (temporal_settled(head, limit, held, residual, &settled)) return settled;
   const std::uint64_t bits =
       temporal_lanes(cand.ratio, target_.data(), held_.data(), lane_mask_, prev_mask_,
                      static_cast<double>(rep), static_cast<double>(rep - prev_rep_),

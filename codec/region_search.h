@@ -104,6 +104,10 @@ class RegionSearch {
                                     std::uint64_t limit, std::int64_t* residual, int& mode) const;
   std::uint64_t price_temporal_lanes(const Candidate& cand, std::int64_t rep, std::uint64_t base,
                                      std::uint64_t limit, std::int64_t* residual);
+  // What both temporal pricings settle before any FAP is priced: true, with *price, when
+  // the floor prunes it or the held residual (no rep motion) is already priced.
+  bool temporal_settled(std::uint64_t head, std::uint64_t limit, bool held, std::int64_t* residual,
+                        std::uint64_t* price) const;
   // Validity, base price and estimate of every item; which are priced, which first.
   void screen_items();
   RegionDecision choose_bounded(std::array<std::int64_t, kFapCount>& coded);
