@@ -120,7 +120,8 @@ class PacketSearch {
   // solve_region()'s loop).
   void project_in_lanes(Layer& layer, std::size_t k, double sum_y2, double* error);
   Layer layer_;  // reused: its tables are large
-  PacketSearchCandidates bound_set_lanes_, survivors_lanes_;
+  PacketSearchCandidates bound_set_lanes_{},
+      survivors_lanes_{};  // zeroed once: whole blocks are read
 
   const CodingParams* params_;
   double lambda_q8_;
