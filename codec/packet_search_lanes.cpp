@@ -1,10 +1,10 @@
-// The packet search's inter layers in AVX-512 lanes (spec/bitstream.md 11): with a full
-// beam of at most 8 paths, one lane per path. Each pattern slot's five rep candidates are
+// The packet search's inter layers in AVX-512 lanes (spec/bitstream.md 11): with a beam
+// of at most 8 paths, one lane per path. Each pattern slot's five rep candidates are
 // priced on every path at once, without the one-at-a-time pruning; the beam is then picked
-// from the candidates no worse than a bound. The choices are PacketSearch::
+// from the candidates no later than a bound. The choices are PacketSearch::
 // price_one_by_one()'s to the bit: the same binary64 operations in the same order, and the
 // same kept set (the cheapest candidate of each state, the beam's count of them in order of
-// price and number).
+// price and number). Also here: a region's projections on its patterns, 8 at a time.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -426,7 +426,7 @@ FAPX_SEARCH_TARGET std::size_t PacketSearch::select_in_lanes(const Layer& L,
   if (survivors.count > kMaxUnbounded) return 0;
   const std::size_t found = shared_level ? first_of_states<true>(survivors, beam_, first)
                                          : first_of_states<false>(survivors, beam_, first);
-  if (bounded && found < beam_) return 0;  // not reached
+  if (found == 0 || (bounded && found < beam_)) return 0;  // no candidate; not reached
   for (std::size_t q = 0; q < found; ++q) {
     const std::size_t i = first[q];
     Kept& e = ordered_[q];
