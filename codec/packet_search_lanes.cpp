@@ -13,11 +13,19 @@
 #include "codec/int_coder.h"
 #include "codec/packet_search.h"
 #include "codec/search_rounding.h"
-#include "codec/vector_clones.h"
+
+// Built with GCC on x86-64, under the sanitizers too (one function per instruction set,
+// no load-time clones): the tests run these lanes under ASan and UBSan.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define FAPX_SEARCH_LANES 1
+#include <immintrin.h>
+#else
+#define FAPX_SEARCH_LANES 0
+#endif
 
 namespace fapx::codec {
 
-#if FAPX_LANE_KERNELS
+#if FAPX_SEARCH_LANES
 
 bool PacketSearch::lanes_available() {
   __builtin_cpu_init();
