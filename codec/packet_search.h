@@ -16,7 +16,6 @@ namespace fapx::codec {
 // structure of arrays in blocks of 8.
 struct PacketSearchCandidates {
   static constexpr std::size_t kMax = 4 * 5 * 8;  // pattern slots x rep slots x paths
-  static constexpr std::size_t kBlocks = kMax / 8;
   alignas(64) double cost[kMax];
   alignas(64) std::int64_t order[kMax];
   alignas(64) std::int64_t rep[kMax];
@@ -109,6 +108,8 @@ class PacketSearch {
     const IntModel* rep_delta = nullptr;
   };
   void solve_region(std::size_t k);
+  // The layer's candidates priced one at a time, pruned by the beam's worst: the kept ones
+  // into ordered_, their count returned.
   std::size_t price_one_by_one(const Layer& layer, const std::vector<Path>& from, bool intra,
                                std::uint32_t rep_floor, const RegionModels& models);
   // An inter frame's layer continued in vector lanes, one per path: fills ordered_ with
@@ -120,8 +121,9 @@ class PacketSearch {
   // solve_region()'s loop).
   void project_in_lanes(Layer& layer, std::size_t k, double sum_y2, double* error);
   Layer layer_;  // reused: its tables are large
-  PacketSearchCandidates bound_set_lanes_{},
-      survivors_lanes_{};  // zeroed once: whole blocks are read
+  // For select_in_lanes(), zeroed once (the last block of 8 is read whole).
+  PacketSearchCandidates bound_set_lanes_{};
+  PacketSearchCandidates survivors_lanes_{};
 
   const CodingParams* params_;
   double lambda_q8_;
