@@ -49,8 +49,6 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
   full_den_.resize(params.regions.size());
   full_max_ratio_.resize(params.regions.size());
   full_ratio_by_fap_.resize(params.regions.size());
-  full_den_padded_.resize(params.regions.size());
-  full_max_ratio_padded_.resize(params.regions.size());
   for (std::size_t k = 0; k < params.regions.size(); ++k) {
     const RegionTable& region = params.regions[k];
     const RegionModels& models = params.initial.region[k];
@@ -65,10 +63,12 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
       delta_cost_[k][static_cast<std::size_t>(v + kDeltaTable)] = int_cost_q8(models.rep_delta, v);
     delta_floor_[k] = int_cost_floor_q8(models.rep_delta);
     // The ratios, their sums of squares and largest magnitudes when every FAP of the region
-    // is masked (the sums as a layer with a partial mask forms them).
+    // is masked (the sums as a layer with a partial mask forms them); the sums are padded
+    // with zeros to a multiple of 8 patterns, for project_in_lanes().
+    const std::size_t padded = (n + 7) / 8 * 8;
     full_ratio_[k].clear();
-    full_den_[k].assign(n, 0);
-    full_max_ratio_[k].assign(n, 0);
+    full_den_[k].assign(padded, 0);
+    full_max_ratio_[k].assign(padded, 0);
     for (std::size_t p = 0; p < n; ++p) {
       for (double r : region.patterns[p].ratio) {
         full_ratio_[k].push_back(r);
@@ -76,19 +76,13 @@ PacketSearch::PacketSearch(const CodingParams& params, double patterns_only_lamb
         full_max_ratio_[k][p] = std::max(full_max_ratio_[k][p], std::fabs(r));
       }
     }
-    // The same ratios [c x padded + pattern], the patterns padded to a multiple of 8 (zero
-    // ratios), with their sums and largest magnitudes: for project_in_lanes().
-    const std::size_t padded = (n + 7) / 8 * 8;
+    // The same ratios [c x padded + pattern], zero past the last pattern: for
+    // project_in_lanes().
     const std::size_t faps = region.faps.size();
     full_ratio_by_fap_[k].assign(faps * padded, 0.0);
-    full_den_padded_[k].assign(padded, 0.0);
-    full_max_ratio_padded_[k].assign(padded, 0.0);
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t p = 0; p < n; ++p)
       for (std::size_t c = 0; c < faps; ++c)
         full_ratio_by_fap_[k][c * padded + p] = region.patterns[p].ratio[c];
-      full_den_padded_[k][p] = full_den_[k][p];
-      full_max_ratio_padded_[k][p] = full_max_ratio_[k][p];
-    }
     rep_fap_index_[k].resize(n);
     for (std::size_t p = 0; p < n; ++p)
       rep_fap_index_[k][p] = fap_index(region.patterns[p].rep_fap);
@@ -286,8 +280,7 @@ FAPX_AVX2_CLONES std::size_t PacketSearch::price_one_by_one(const Layer& L,
     const double* ratio = &ratios[pu * count];
     double d = 0;
     if (max_ratio[pu] * std::fabs(rep_d) < limit) {
-      for (std::size_t c = 0; c < count; ++c)
-        d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep_d))) * step[c];
+      d = distortion_in_range(ratio, y.data(), step.data(), count, rep_d);
     } else {
       for (std::size_t c = 0; c < count; ++c) {
         std::int64_t level = 0;

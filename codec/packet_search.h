@@ -155,15 +155,13 @@ class PacketSearch {
   std::vector<std::array<std::uint32_t, 2 * kDeltaTable + 1>> delta_cost_;
   std::vector<std::uint32_t> delta_floor_;               // int_cost_floor_q8 of rep_delta
   std::vector<std::vector<std::size_t>> rep_fap_index_;  // [region][pattern]
-  // Per region, every FAP masked: ratios [pattern x FAPs + j], sum of ratio^2, max |ratio|.
+  // Per region, every FAP masked: ratios [pattern x FAPs + j], sum of ratio^2, max |ratio|
+  // (these two padded with zeros to a multiple of 8 patterns).
   std::vector<std::vector<double>> full_ratio_;
   std::vector<std::vector<double>> full_den_;
   std::vector<std::vector<double>> full_max_ratio_;
-  // The same, [region][c x padded + pattern] and [region][pattern], the patterns padded to
-  // a multiple of 8: project_in_lanes() reads 8 patterns at a time.
+  // The ratios again, [c x padded + pattern]: project_in_lanes() reads 8 patterns at a time.
   std::vector<std::vector<double>> full_ratio_by_fap_;
-  std::vector<std::vector<double>> full_den_padded_;
-  std::vector<std::vector<double>> full_max_ratio_padded_;
 };
 
 }  // namespace fapx::codec

@@ -6,7 +6,6 @@
 // same kept set (the cheapest candidate of each state, the beam's count of them in order of
 // price and number). Also here: a region's projections on its patterns, 8 at a time.
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -66,20 +65,9 @@ FAPX_SEARCH_INLINE __m512i rep_candidates(__m512d value) {
   return _mm512_cvttpd_epi64(plus_signed_half(x));
 }
 
-// The distortion sum of the packet search (search_rounding.h, distortion_lanes()) at one
-// rep level: over c in order, |y[c] - round(ratio[c] x rep)| x step[c].
-FAPX_SEARCH_INLINE double distortion_at(const double* ratio, const double* y, const double* step,
-                                        std::size_t count, double rep) {
-  double d = 0;
-  for (std::size_t c = 0; c < count; ++c) {
-    const double x = ratio[c] * rep;
-    d += std::fabs(y[c] - std::trunc(x + std::copysign(0.5, x))) * step[c];
-  }
-  return d;
-}
-
-// The same sums at the rep levels of each lane, the slots of kRepSlots in `slots` (a bit
-// each). Uniform: every lane's ratios at ratios + base; else lane l's at ratios + index[l].
+// The distortion sums of the packet search (search_rounding.h, distortion_in_range()) at
+// the rep levels of each lane, the slots of kRepSlots in `slots` (a bit each). Uniform: every
+// lane's ratios at ratios + base; else lane l's at ratios + index[l].
 template <bool kUniform, unsigned kSlots>
 FAPX_SEARCH_INLINE void distortions(const double* ratios, std::size_t base, __m512i index,
                                     const double* y, const double* step, std::size_t count,
@@ -296,16 +284,17 @@ FAPX_SEARCH_TARGET std::size_t PacketSearch::select_in_lanes(const Layer& L,
       if (projects) {
         distortions<true, 0b10110>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
                                    L.count, level_d, d);
-        d[0] =
-            _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
-                                         static_cast<double>(fast_rep_candidate(projection[p]))));
+        d[0] = _mm512_set1_pd(
+            distortion_in_range(ratio, L.y.data(), L.step.data(), L.count,
+                                static_cast<double>(fast_rep_candidate(projection[p]))));
       } else {
         distortions<true, 0b10111>(ratio, 0, _mm512_setzero_si512(), L.y.data(), L.step.data(),
                                    L.count, level_d, d);
       }
       if (has_target != 0)
-        d[3] = _mm512_set1_pd(distortion_at(ratio, L.y.data(), L.step.data(), L.count,
-                                            static_cast<double>(f.target[L.rep_fap_index[p]])));
+        d[3] =
+            _mm512_set1_pd(distortion_in_range(ratio, L.y.data(), L.step.data(), L.count,
+                                               static_cast<double>(f.target[L.rep_fap_index[p]])));
     } else {
       distortions<false, 0b11111>(L.ratios, 0, _mm512_load_si512(ratio_index), L.y.data(),
                                   L.step.data(), L.count, level_d, d);
@@ -460,10 +449,10 @@ FAPX_SEARCH_TARGET void PacketSearch::project_in_lanes(Layer& L, std::size_t k, 
     for (std::size_t c = 0; c < L.count; ++c)
       num = _mm512_add_pd(
           num, _mm512_mul_pd(_mm512_loadu_pd(&ratios[c * padded + p]), _mm512_set1_pd(L.y[c])));
-    const __m512d den = _mm512_loadu_pd(&full_den_padded_[k][p]);
+    const __m512d den = _mm512_loadu_pd(&full_den_[k][p]);
     _mm512_storeu_pd(&L.num[p], num);
     _mm512_storeu_pd(&L.den[p], den);
-    _mm512_storeu_pd(&L.max_ratio[p], _mm512_loadu_pd(&full_max_ratio_padded_[k][p]));
+    _mm512_storeu_pd(&L.max_ratio[p], _mm512_loadu_pd(&full_max_ratio_[k][p]));
     // sum_y2 - num^2 / den, or sum_y2 where den is 0.
     const __mmask8 projects = _mm512_cmp_pd_mask(den, _mm512_setzero_pd(), _CMP_GT_OQ);
     _mm512_storeu_pd(&error[p], _mm512_mask_sub_pd(sum, projects, sum,

@@ -27,6 +27,19 @@ inline std::int64_t round_in_range(double x) {
   return static_cast<std::int64_t>(x + std::copysign(0.5, x));
 }
 
+// The sum over c, in order, of |y[c] - round(ratio[c] x rep)| x step[c], each
+// |ratio[c] x rep| < 2^40 (checked by the caller): the packet search's distortion of one
+// rep level (distortion_lanes() computes four).
+__attribute__((always_inline)) inline double distortion_in_range(const double* ratio,
+                                                                 const double* y,
+                                                                 const double* step,
+                                                                 std::size_t count, double rep) {
+  double d = 0;
+  for (std::size_t c = 0; c < count; ++c)
+    d += std::fabs(y[c] - static_cast<double>(round_in_range(ratio[c] * rep))) * step[c];
+  return d;
+}
+
 // out[l] = the sum over c, in order, of |y[c] - round(ratio[c] x rep[l])| x step[c] for four
 // rep levels, each |ratio[c] x rep[l]| < 2^40 (checked by the caller): the packet search's
 // distortion. Lane by lane these are the binary64 operations of the scalar formula
