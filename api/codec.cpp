@@ -5,6 +5,7 @@
 #include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "patterns/codebook.h"
+#include "player/face/visual_model.h"
 
 namespace fapx::api {
 
@@ -49,6 +50,13 @@ fapx::EncodeOptions to_internal(const EncodeOptions& o) {
   out.quant = o.quant;
   out.max_error = o.max_error;
   out.patterns_only = o.patterns_only;
+  out.max_visual_error = o.max_visual_error;
+  if (o.patterns_only && o.max_visual_error > 0) {
+    const std::unique_ptr<fapx::Face> face =
+        o.face == "default" ? fapx::make_default_face() : fapx::load_candide3(o.face);
+    out.visual_model =
+        std::make_shared<const fapx::VisualModel>(fapx::build_visual_model(*face, o.face));
+  }
   out.intra_period = o.intra_period;
   out.embed_codebook = o.embed_codebook;
   return out;

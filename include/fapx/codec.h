@@ -44,9 +44,15 @@ class Codebook {
 struct EncodeOptions {
   int quant = 1;                    // 0..31: every FAP within QP[fap] x quant / 2 (0: lossless)
   std::optional<double> max_error;  // one bound in FAPU for every FAP, instead of quant
-  bool patterns_only = false;       // no residual layer: the lowest rate, lossy
-  int intra_period = 0;             // frames per packet; 0: one second
-  bool embed_codebook = false;      // else the stream names the codebook by hash
+  bool patterns_only = false;       // pattern + representative per region: the lowest rate
+  // Patterns-only: every region of every frame within this many millimetres of the input at
+  // its worst vertex, on `face`, with a residual where the patterns do not reach
+  // (spec/bitstream.md 11.1; `fapx encode --max-visual-error`). 0: no bound, the paper's
+  // patterns-only stream, whose errors can be plainly visible.
+  double max_visual_error = 1.0;
+  std::string face = "default";  // the face of the bound: "default" or a CANDIDE-3 .wfm path
+  int intra_period = 0;          // frames per packet; 0: one second
+  bool embed_codebook = false;   // else the stream names the codebook by hash
 };
 
 // What a stream's header says.

@@ -11,6 +11,7 @@
 #include "fapx/fapx.h"
 #include "patterns/codebook.h"
 #include "player/face/face.h"
+#include "player/face/visual_model.h"
 #include "player/playback/scene.h"
 
 namespace {
@@ -99,6 +100,38 @@ TEST(Api, EncoderGivesTheLibrarysBytesAndDecoderItsFrames) {
   EXPECT_EQ(info.version.major, fapx::api::bitstream_version().major);
   EXPECT_EQ(info.version.minor, fapx::api::bitstream_version().minor);
   expect_same_frames(fapx::api::decode(bytes), reference.track);
+}
+
+// Patterns-only through the API keeps the CLI's visual bound on the default face, and
+// max_visual_error 0 gives the unbounded stream.
+TEST(Api, PatternsOnlyKeepsTheVisualBoundByDefault) {
+  const fapx::Track internal = fapx::read_fap_file(sample()).track;
+  const fapx::api::Track track = fapx::api::read_track(sample());
+  fapx::api::EncodeOptions options;
+  options.patterns_only = true;
+  EXPECT_EQ(options.max_visual_error, fapx::kDefaultMaxVisualError);
+  EXPECT_EQ(options.face, "default");
+
+  fapx::EncodeOptions bounded;
+  bounded.patterns_only = true;
+  const auto face = fapx::make_default_face();
+  bounded.visual_model =
+      std::make_shared<const fapx::VisualModel>(fapx::build_visual_model(*face, "default"));
+  const std::vector<std::uint8_t> with_bound =
+      fapx::encode_track(internal, fapx::default_codebook(), bounded);
+  EXPECT_EQ(fapx::api::encode(track, options), with_bound);
+
+  options.max_visual_error = 0;
+  fapx::EncodeOptions unbounded;
+  unbounded.patterns_only = true;
+  const std::vector<std::uint8_t> without =
+      fapx::encode_track(internal, fapx::default_codebook(), unbounded);
+  EXPECT_EQ(fapx::api::encode(track, options), without);
+  EXPECT_NE(with_bound, without);
+
+  options.max_visual_error = 1;
+  options.face = (binary_dir() / "no-such-face.wfm").string();
+  EXPECT_THROW(fapx::api::encode(track, options), std::runtime_error);
 }
 
 TEST(Api, CodebookIsTheBuiltInOne) {
