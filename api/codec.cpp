@@ -73,6 +73,7 @@ StreamInfo to_public(const fapx::StreamDescription& d) {
   out.name = d.track.name;
   out.fps = d.track.fps;
   out.fap_quant = d.fap_quant;
+  out.region_quant = d.region_quant;
   out.max_error = d.max_error;
   out.patterns_only = d.patterns_only;
   out.codebook_embedded = d.codebook_embedded;

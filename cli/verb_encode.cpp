@@ -37,6 +37,7 @@ struct EncodeArgs {
   std::optional<double> lambda;
   std::optional<int> packet_beam;
   double max_visual_error = kDefaultMaxVisualError;
+  int region_quant = 0;
   std::string face = "default";
   std::string codebook;
   bool embed_codebook = false;
@@ -102,6 +103,7 @@ void encode_fapx(const EncodeArgs& args) {
   if (args.packet_beam) options.packet_search_beam = *args.packet_beam;
   // Patterns-only streams keep every region within the visual bound on the face.
   options.max_visual_error = args.max_visual_error;
+  options.region_quant = args.region_quant;
   if (args.patterns_only && args.max_visual_error > 0) {
     const auto face = args.face == "default" ? make_default_face() : load_candide3(args.face);
     options.visual_model =
@@ -203,6 +205,13 @@ void add_encode_command(CLI::App& app) {
                    "with --patterns-only: the largest error of a region on the face, mm at its "
                    "worst vertex (default 1; 0: none); a region beyond it gets a residual")
       ->check(CLI::Range(0.0, 1e6))
+      ->needs(patterns_only);
+  command
+      ->add_option("--region-quant", args->region_quant,
+                   "with --patterns-only and the visual bound: the quantiser of the regions' "
+                   "FAPs, 1..31 (default 0: chosen from the bound, 11 at 1 mm on the default "
+                   "face); head rotation and the other FAPs of no region keep --quant")
+      ->check(CLI::Range(0, 31))
       ->needs(patterns_only);
   command
       ->add_option("--face", args->face,

@@ -65,6 +65,7 @@ struct StatsArgs {
 std::string coding_text(const StreamDescription& d) {
   std::string text = d.max_error ? "max_error " + std::to_string(*d.max_error) + " FAPU"
                                  : "fap_quant " + std::to_string(d.fap_quant);
+  if (d.region_quant != 0) text += ", regions at fap_quant " + std::to_string(d.region_quant);
   if (d.patterns_only) text += ", patterns only";
   return text;
 }

@@ -53,6 +53,10 @@ struct EncodeOptions {
   // its levels at the steps of `quant`. Without it (or max_visual_error 0), no visual bound.
   std::shared_ptr<const VisualModel> visual_model;
   double max_visual_error = kDefaultMaxVisualError;
+  // With the visual bound: the quantiser of the FAPs of codebook regions (bitstream 2.3
+  // region_quant), 1..31; the plain FAPs (head rotation, ...) keep `quant`. 0: chosen from
+  // the bound and the face (codec/visual_bound.h region_quant_for).
+  int region_quant = 0;
   bool embed_codebook = false;
   // K: a copy of the stream header before the intra packet of intra periods K, 2K, 3K ...
   // (spec/bitstream.md 9.2); 0: the header only at the start.

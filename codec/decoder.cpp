@@ -162,7 +162,8 @@ struct StreamDecoder::Impl {
                   hex64(codebook_hash(*codebook)) + " (the same codebook_id " +
                   hex32(h.codebook_id) + ", other content)");
     params = codec::make_coding_params(*codebook, h.quant_mode, h.fap_quant, h.max_error,
-                                       h.patterns_only(), h.fap_mask, source + " codebook");
+                                       h.patterns_only(), h.fap_mask, source + " codebook",
+                                       h.region_quant);
     header = h;
     header_raw.assign(raw.begin(), raw.end());
     have_header = true;
@@ -175,6 +176,7 @@ struct StreamDecoder::Impl {
     d.version_minor = h.version_minor;
     d.track = TrackInfo{h.track_version, h.track_name, h.fps};
     d.fap_quant = h.fap_quant;
+    d.region_quant = h.region_quant;
     d.max_error.reset();
     if (h.quant_mode == wire::kQuantModeMaxError) d.max_error = h.max_error;
     d.patterns_only = h.patterns_only();

@@ -48,6 +48,7 @@ struct StreamDescription {
   int version_minor = 0;
   TrackInfo track;
   int fap_quant = 0;
+  int region_quant = 0;  // 2.3: the quantiser of region FAPs when not fap_quant (else 0)
   std::optional<double> max_error;
   bool patterns_only = false;
   bool codebook_embedded = false;

@@ -64,9 +64,9 @@ struct StreamEncoder::Impl {
 
   void start(const FapFrame& first) {
     header.fap_mask = first.mask;
-    params =
-        codec::make_coding_params(*codebook, header.quant_mode, header.fap_quant, header.max_error,
-                                  header.patterns_only(), header.fap_mask, "codebook");
+    params = codec::make_coding_params(*codebook, header.quant_mode, header.fap_quant,
+                                       header.max_error, header.patterns_only(), header.fap_mask,
+                                       "codebook", header.region_quant);
     syntax.region.assign(params.regions.size(), codec::RegionSyntax{});
     search = std::make_unique<codec::RegionSearch>(params, options.patterns_only_lambda,
                                                    params.patterns_only || visual);
@@ -336,8 +336,26 @@ StreamEncoder::StreamEncoder(const TrackInfo& track, const Codebook& codebook,
   h.track_version = track.version;
   h.track_name = track.name;
   // Validate the codebook now, not at the first frame.
-  (void)codec::make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error,
-                                  options.patterns_only, {}, "codebook");
+  const codec::CodingParams checked = codec::make_coding_params(
+      codebook, h.quant_mode, h.fap_quant, h.max_error, options.patterns_only, {}, "codebook");
+  if (options.region_quant < 0 || options.region_quant > 31)
+    throw Error("encode: --region-quant must be 0..31, got " +
+                std::to_string(options.region_quant));
+  if (options.region_quant != 0 && !(s.visual && h.quant_mode == wire::kQuantModeFapQuant))
+    throw Error(
+        "encode: --region-quant applies to patterns-only streams with a visual bound and --quant");
+  // A visually bounded stream codes its regions at the steps the bound needs and the plain
+  // FAPs at fap_quant's (2.3; spec/bitstream.md 11.1).
+  if (s.visual && h.quant_mode == wire::kQuantModeFapQuant) {
+    const int region_quant =
+        options.region_quant != 0
+            ? options.region_quant
+            : codec::region_quant_for(checked, *options.visual_model, options.max_visual_error);
+    if (region_quant != std::max<int>(h.fap_quant, 1)) {
+      h.region_quant = static_cast<std::uint8_t>(region_quant);
+      h.version_minor = std::max(h.version_minor, wire::kVersionMinorRegionQuant);
+    }
+  }
 }
 
 StreamEncoder::~StreamEncoder() = default;

@@ -130,12 +130,21 @@ IntModel trained_prior(int family) {
 CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fap_quant,
                                 double max_error, bool patterns_only,
                                 const std::bitset<kFapCount>& header_mask,
-                                const std::string& source) {
+                                const std::string& source, int region_quant) {
   CodingParams params;
   params.patterns_only = patterns_only;
   params.header_mask = header_mask;
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
-    params.step[fap_index(fap)] = quant_step(fap, quant_mode, fap_quant, max_error);
+  // The FAPs a region with patterns will own (checked below, region by region).
+  std::bitset<kFapCount> in_region;
+  for (const PatternRegion& r : codebook.regions)
+    if (!r.patterns.empty())
+      for (const int fap : r.faps)
+        if (fap >= kFirstLowLevelFap && fap <= kFapCount) in_region.set(fap_index(fap));
+  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
+    const bool coarse = region_quant != 0 && in_region.test(fap_index(fap));
+    params.step[fap_index(fap)] =
+        quant_step(fap, quant_mode, coarse ? region_quant : fap_quant, max_error);
+  }
   params.region_of.fill(-1);
   for (auto& slot : params.initial.residual)
     for (std::size_t mode = 0; mode < 2; ++mode)

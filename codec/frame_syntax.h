@@ -99,10 +99,12 @@ struct CodingParams {
 
 // quant_mode, fap_quant, max_error as in the stream header. Throws fapx::Error naming
 // source when the codebook cannot be used (bad FAP numbers, sizes, non-finite alphas).
+// region_quant (2.3): when not 0, the FAPs of the codebook's regions (those with patterns)
+// have the steps of fap_quant = region_quant, the other FAPs those of fap_quant.
 CodingParams make_coding_params(const Codebook& codebook, int quant_mode, int fap_quant,
                                 double max_error, bool patterns_only,
                                 const std::bitset<kFapCount>& header_mask,
-                                const std::string& source);
+                                const std::string& source, int region_quant = 0);
 
 // The quantiser step of a low-level FAP.
 double quant_step(int fap, int quant_mode, int fap_quant, double max_error);

@@ -243,6 +243,7 @@ std::vector<std::uint8_t> write_stream_header(const StreamHeader& h) {
   put_varint(body, descriptor.size());
   body.insert(body.end(), descriptor.begin(), descriptor.end());
   if (h.codebook_check) put_le(body, *h.codebook_check, 8);
+  if (h.version_minor >= wire::kVersionMinorRegionQuant) put_u8(body, h.region_quant);
 
   std::vector<std::uint8_t> out(wire::kStreamMagic.begin(), wire::kStreamMagic.end());
   put_u8(out, h.version_major);
@@ -320,9 +321,13 @@ HeaderParse parse_stream_header(std::span<const std::uint8_t> bytes) {
   auto descriptor = r.take(descriptor_length);
   if (minor >= wire::kVersionMinorCodebookCheck && !h.codebook_embedded())
     h.codebook_check = r.le(8);
+  if (minor >= wire::kVersionMinorRegionQuant) h.region_quant = static_cast<std::uint8_t>(r.le(1));
   if (!r.ok() || malformed) return damaged("stream_header fields do not fit its header_length");
   if (h.codebook_check && codebook_id_of(*h.codebook_check) != h.codebook_id)
     return damaged("codebook_check does not end in codebook_id");
+  if (h.region_quant > 31 || (h.region_quant != 0 && h.quant_mode != wire::kQuantModeFapQuant))
+    return damaged("region_quant " + std::to_string(h.region_quant) +
+                   " out of range (0, or 1..31 with quant_mode 0)");
   // Fields a newer minor version appended are skipped (the version rule).
   {
     codec::RangeDecoder rc(descriptor.data(), descriptor.data() + descriptor.size());

@@ -29,6 +29,9 @@ struct StreamHeader {
   std::uint32_t codebook_id = 0;  // codebook_id_of() the codebook the stream needs
   // 2.2, codebook not embedded: the codebook's whole content hash (codebook_check).
   std::optional<std::uint64_t> codebook_check;
+  // 2.3 (written when version_minor >= 3): 0, or 1..31 with quant_mode 0: the steps of the
+  // FAPs of codebook regions are QP x region_quant, the other FAPs' QP x fap_quant.
+  std::uint8_t region_quant = 0;
   std::bitset<kFapCount> fap_mask;  // the mask of the first frame
   std::string track_version;        // the .fap header's version token
   std::string track_name;

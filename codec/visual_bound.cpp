@@ -8,8 +8,28 @@
 
 #include "codec/int_coder.h"
 #include "core/error.h"
+#include "core/fap_table.h"
 
 namespace fapx::codec {
+
+int region_quant_for(const CodingParams& params, const VisualModel& model, double bound_mm) {
+  std::vector<double> reach;  // per region FAP: QP x its largest displacement per FAPU, mm
+  for (const RegionTable& region : params.regions) {
+    for (const int fap : region.faps) {
+      double largest = 0;
+      for (const VisualInfluence& v : model.influence[fap_index(fap)])
+        largest = std::max(
+            largest, std::sqrt(static_cast<double>(v.dx) * v.dx + static_cast<double>(v.dy) * v.dy +
+                               static_cast<double>(v.dz) * v.dz));
+      if (largest > 0) reach.push_back(largest * fap_info(fap).quant_step);
+    }
+  }
+  if (reach.empty() || !(bound_mm > 0) || !std::isfinite(bound_mm)) return 1;
+  std::nth_element(reach.begin(), reach.begin() + static_cast<long>(reach.size() / 2), reach.end());
+  const double median = reach[reach.size() / 2];
+  const double quant = std::round(0.4 * bound_mm / median);
+  return static_cast<int>(std::clamp(quant, 1.0, 31.0));
+}
 
 VisualBound::VisualBound(const CodingParams& params, const VisualModel& model, double bound_mm,
                          double lambda)

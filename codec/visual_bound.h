@@ -17,6 +17,14 @@
 
 namespace fapx::codec {
 
+// The quantiser of the region FAPs of a visually bounded stream (bitstream 2.3
+// region_quant) for a bound of bound_mm on the model's face: the one at which half a step of
+// the median region FAP moves its worst vertex by a fifth of the bound,
+// round(0.4 x bound_mm / m), m the median over the FAPs the regions of params own of QP x
+// their largest displacement per FAPU (mm), in 1..31 (spec/bitstream.md 11.1). On the
+// default face m = 0.036 mm: 1 mm gives 11.
+int region_quant_for(const CodingParams& params, const VisualModel& model, double bound_mm);
+
 class VisualBound {
  public:
   // bound_mm: the largest vertex error of a region, in millimetres on the model's face.

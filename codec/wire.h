@@ -18,8 +18,12 @@ inline constexpr std::uint8_t kVersionMinorLowDelay = 1;
 // 2.2: a stream whose codebook is not embedded carries codebook_check, the codebook's whole
 // 64-bit content hash, at the end of its stream header (spec/bitstream.md 3, 10).
 inline constexpr std::uint8_t kVersionMinorCodebookCheck = 2;
+// 2.3: region_quant, the quantiser of the FAPs of codebook regions when it is not fap_quant
+// (a visually bounded patterns-only stream: coarse representatives and residuals, exact
+// plain FAPs such as head rotation), after codebook_check (spec/bitstream.md 3, 10).
+inline constexpr std::uint8_t kVersionMinorRegionQuant = 3;
 // The newest minor version this decoder reads (and the encoder may write).
-inline constexpr std::uint8_t kVersionMinorNewest = kVersionMinorCodebookCheck;
+inline constexpr std::uint8_t kVersionMinorNewest = kVersionMinorRegionQuant;
 
 // stream_header(): magic "FAPX".
 inline constexpr std::array<std::uint8_t, 4> kStreamMagic = {0x46, 0x41, 0x50, 0x58};

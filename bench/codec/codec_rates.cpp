@@ -103,8 +103,9 @@ void count_decisions(const std::vector<std::uint8_t>& bytes, const fapx::Codeboo
   const auto header = parse_stream_header(bytes);
   if (header.status != ParseStatus::kOk) return;
   const StreamHeader& h = header.header;
-  const CodingParams params = make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error,
-                                                 h.patterns_only(), h.fap_mask, "train");
+  const CodingParams params =
+      make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error, h.patterns_only(),
+                         h.fap_mask, "train", h.region_quant);
   CodingState state;
   FrameSyntax syntax;
   syntax.region.resize(params.regions.size());

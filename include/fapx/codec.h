@@ -62,6 +62,7 @@ struct StreamInfo {
   std::string name;
   double fps = 0;
   int fap_quant = 0;
+  int region_quant = 0;  // 2.3: the quantiser of the codebook regions' FAPs when not fap_quant
   std::optional<double> max_error;
   bool patterns_only = false;
   bool codebook_embedded = false;

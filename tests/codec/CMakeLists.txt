@@ -12,7 +12,8 @@ add_executable(codec_tests
   stream_test.cpp
   hostile_stream_test.cpp
   header_copies_test.cpp
-  visual_bound_test.cpp)
+  visual_bound_test.cpp
+  region_quant_test.cpp)
 target_link_libraries(codec_tests PRIVATE fapx_codec fapx_test_support)
 gtest_discover_tests(codec_tests DISCOVERY_TIMEOUT 60)
 

@@ -181,6 +181,22 @@ inline std::vector<CodingCase> coding_cases(int frames, std::uint32_t seed_base)
   return cases;
 }
 
+// A made-up face of 40 vertices: each low-level FAP moves 6 of them, by up to 0.05 mm per
+// FAPU along each axis (a seeded draw).
+inline std::shared_ptr<const VisualModel> synthetic_visual_model(std::uint32_t seed) {
+  auto model = std::make_shared<VisualModel>();
+  model->face = "synthetic";
+  model->vertex_count = 40;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<std::uint32_t> vertex(0, model->vertex_count - 1);
+  std::uniform_real_distribution<float> move(-0.05f, 0.05f);
+  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
+    for (int n = 0; n < 6; ++n)
+      model->influence[static_cast<std::size_t>(fap - 1)].push_back(
+          VisualInfluence{vertex(rng), move(rng), move(rng), move(rng)});
+  return model;
+}
+
 // Per frame, the largest over the codebook's regions of the worst vertex error (mm): the
 // displacements of decoded - input summed vertex by vertex over the region's FAPs, straight
 // from the influence lists.

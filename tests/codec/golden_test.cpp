@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 struct Golden {
   std::string name;
   EncodeOptions options;
-  int minor = wire::kVersionMinor;  // 2.1: low-delay packets; 2.2: codebook_check
+  int minor =
+      wire::kVersionMinor;  // 2.1: low-delay packets; 2.2: codebook_check; 2.3: region_quant
 };
 
 std::vector<Golden> goldens() {
@@ -43,12 +44,17 @@ std::vector<Golden> goldens() {
   low_delay.packet_frames = 3;
   EncodeOptions external = q2;  // the hand codebook named by its hash, given to the decoder
   external.embed_codebook = false;
-  external.header_every = 2;  // and a copy of the header before period 2
+  external.header_every = 2;    // and a copy of the header before period 2
+  EncodeOptions region = q2;    // patterns-only with a visual bound on a made-up face, its
+  region.patterns_only = true;  // regions at fap_quant 8 and the plain FAPs at 2
+  region.visual_model = testing::synthetic_visual_model(3);
+  region.region_quant = 8;
   return {{"q2", q2},
           {"patterns-only", patterns},
           {"q0", lossless},
           {"lowdelay", low_delay, wire::kVersionMinorLowDelay},
-          {"codebook-check", external, wire::kVersionMinorCodebookCheck}};
+          {"codebook-check", external, wire::kVersionMinorCodebookCheck},
+          {"region-quant", region, wire::kVersionMinorRegionQuant}};
 }
 
 std::string version_tag(int minor) {

@@ -513,8 +513,9 @@ long compare_decoding_paths(const std::vector<std::uint8_t>& stream, const Codeb
   EXPECT_EQ(header.status, ParseStatus::kOk);
   if (header.status != ParseStatus::kOk) return 0;
   const StreamHeader& h = header.header;
-  const CodingParams params = make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error,
-                                                 h.patterns_only(), h.fap_mask, "t");
+  const CodingParams params =
+      make_coding_params(codebook, h.quant_mode, h.fap_quant, h.max_error, h.patterns_only(),
+                         h.fap_mask, "t", h.region_quant);
   std::mt19937 rng(damage_seed);
   PathState reference, fast;
   for (PathState* path : {&reference, &fast}) {
