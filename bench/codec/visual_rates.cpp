@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     double bound = kDefaultMaxVisualError;
     double lambda = kDefaultPatternsOnlyLambda;
     int quant = 1;
+    bool frontier = false;
     for (int a = 1; a < argc; ++a) {
       const std::string arg = argv[a];
       if (arg == "--bound" && a + 1 < argc) {
@@ -83,10 +84,12 @@ int main(int argc, char** argv) {
         quant = std::atoi(argv[++a]);
       } else if (arg == "--lambda" && a + 1 < argc) {
         lambda = std::atof(argv[++a]);
+      } else if (arg == "--frontier") {
+        frontier = true;
       } else if (arg.starts_with("-")) {
         std::fprintf(stderr,
                      "usage: visual_rates [DATA_DIR] [--openface DIR] [--bound MM] [--lambda L] "
-                     "[--quant Q]\n");
+                     "[--quant Q] [--frontier]\n");
         return 2;
       } else {
         data = arg;
@@ -131,6 +134,12 @@ int main(int argc, char** argv) {
     std::snprintf(setting, sizeof setting, "bound %g mm%s", bound,
                   quant == 1 ? "" : (", Q" + std::to_string(quant)).c_str());
     coders.push_back(patterns_only_coder(setting, model, bound, lambda, quant, bounded));
+    // --frontier: patterns-only at other bounds, to tell which of the checks any bound meets.
+    const std::vector<double> sweep = {0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.5, 2, 3, 4};
+    if (frontier)
+      for (double b : sweep)
+        coders.push_back(patterns_only_coder("bound " + short_number(b) + " mm", model, b, lambda,
+                                             quant, std::make_shared<ElementBits>()));
     const Comparison cmp = compare_files(files, coders, meter.as_measure());
     std::filesystem::remove_all(imported);
 
@@ -141,12 +150,14 @@ int main(int argc, char** argv) {
         fap_tracks, data.c_str(), files.size() - fap_tracks);
     std::printf("%-28s", "track");
     const char* names[] = {"Q4", "Q16", "mpeg4 Q4", "mpeg4 Q16", "patterns, no bound", setting};
+    constexpr std::size_t kColumns = std::size(names);
     for (const char* n : names) std::printf(" | %-26s", n);
     std::printf(" | <Q16 bits | <=Q16 worst | <Q4 mean\n");
     int failures = 0;
     auto print = [&](const std::string& name, const std::vector<RateDistortionRow>& rows) {
       std::printf("%-28s", name.substr(0, 28).c_str());
-      for (const RateDistortionRow& r : rows) {
+      for (std::size_t c = 0; c < kColumns; ++c) {
+        const RateDistortionRow& r = rows[c];
         if (!r.note.empty() || !r.has_vertex_error) {
           std::printf(" | %-26s", r.note.substr(0, 26).c_str());
           continue;
@@ -178,6 +189,41 @@ int main(int argc, char** argv) {
     if (fap_tracks < files.size()) print("average, all tracks", average_of(0, files.size()));
     std::printf("visual_rates: %d of %zu per-track checks not met\n", track_failures,
                 3 * files.size());
+    if (frontier) {
+      // Over every bound swept (the default's included): the lowest mean of a setting with
+      // fewer bits than Q16 and a worst no larger than Q16's, against Q4's mean, and the
+      // fewest bits of a setting whose mean is below Q4's, against Q16's bits.
+      std::printf("frontier over the bounds %s", setting);
+      for (double b : sweep) std::printf(", %s", short_number(b).c_str());
+      std::printf(" mm:\n%-28s | %-36s | %s\n", "track", "lowest mean, bits < Q16, worst <= Q16",
+                  "fewest bits, mean < Q4");
+      for (const TrackComparison& t : cmp.tracks) {
+        const RateDistortionRow& q4 = t.rows[0];
+        const RateDistortionRow& q16 = t.rows[1];
+        const RateDistortionRow* lowest = nullptr;
+        const RateDistortionRow* fewest = nullptr;
+        for (std::size_t c = kColumns - 1; c < t.rows.size(); ++c) {
+          const RateDistortionRow& r = t.rows[c];
+          if (r.bits_per_frame < q16.bits_per_frame &&
+              r.vertex.all.max_mm <= q16.vertex.all.max_mm &&
+              (!lowest || r.vertex.all.mean_mm < lowest->vertex.all.mean_mm))
+            lowest = &r;
+          if (r.vertex.all.mean_mm < q4.vertex.all.mean_mm &&
+              (!fewest || r.bits_per_frame < fewest->bits_per_frame))
+            fewest = &r;
+        }
+        char a[96] = "none", b[96] = "none";
+        if (lowest)
+          std::snprintf(a, sizeof a, "%.3f mm = %.1f x Q4's (%s)", lowest->vertex.all.mean_mm,
+                        lowest->vertex.all.mean_mm / std::max(1e-12, q4.vertex.all.mean_mm),
+                        lowest->setting.c_str());
+        if (fewest)
+          std::snprintf(b, sizeof b, "%.1f = %.2f x Q16's (%s)", fewest->bits_per_frame,
+                        fewest->bits_per_frame / q16.bits_per_frame, fewest->setting.c_str());
+        std::printf("%-28s | %-36s | %s\n",
+                    std::filesystem::path(t.file).filename().string().substr(0, 28).c_str(), a, b);
+      }
+    }
     // What the bound costs, by syntax element, over all the tracks' frames.
     std::printf("bits/frame by element (all tracks):%-20s %10s %10s\n", "", "no bound", setting);
     for (std::size_t e = 0; e < kSyntaxElementCount; ++e)
