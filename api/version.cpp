@@ -3,29 +3,14 @@
 #include <cstdio>
 #include <vector>
 
-#include "codec/decoder.h"
-#include "codec/encoder.h"
+#include "codec/wire.h"
 #include "patterns/codebook.h"
 
 namespace fapx::api {
 
 const char* library_version() { return FAPX_LIBRARY_VERSION; }
 
-Version bitstream_version() {
-  // What the encoder writes, read back through the decoder: an empty stream is its header.
-  static const Version version = [] {
-    std::vector<std::uint8_t> bytes;
-    fapx::StreamEncoder encoder(fapx::TrackInfo{}, fapx::default_codebook(), fapx::EncodeOptions{});
-    encoder.finish(bytes);
-    fapx::StreamDecoder decoder(
-        "<version>", fapx::DecodeOptions{},
-        [](const fapx::FapFrame&, long, std::uint64_t, const fapx::FrameInfo&) {});
-    decoder.feed(bytes);
-    decoder.finish();
-    return Version{decoder.description().version_major, decoder.description().version_minor};
-  }();
-  return version;
-}
+Version bitstream_version() { return {wire::kVersionMajor, wire::kVersionMinorNewest}; }
 
 std::uint64_t default_codebook_hash() { return fapx::codebook_hash(fapx::default_codebook()); }
 

@@ -25,7 +25,9 @@ std::string version_text() {
   const std::string bitstream = std::to_string(v.major) + "." + std::to_string(v.minor);
   const std::string oldest = std::to_string(v.major) + ".0";
   return std::string("fapx ") + fapx::api::library_version() + "\n.fapx bitstream: writes " +
-         bitstream + ", reads " + (v.minor == 0 ? bitstream : oldest + " to " + bitstream) +
+         (v.minor == 0 ? bitstream : oldest + " to " + bitstream) +
+         " (each stream the lowest that holds what it uses), reads " +
+         (v.minor == 0 ? bitstream : oldest + " to " + bitstream) +
          "\n.fap tracks: reads 2.0, 2.1 and 2.2; writes the version of the track read" +
          "\nmpeg4 baseline streams (ISO/IEC 14496-2 FBA, --codec mpeg4): reads and writes" +
          "\ndefault codebook: " + fapx::api::hex(fapx::api::default_codebook_hash()) +

@@ -14,8 +14,10 @@ struct Version {
 
 // The library's version, "MAJOR.MINOR.PATCH".
 const char* library_version();
-// The .fapx bitstream version this library writes. It reads every stream of the same
-// major version and a minor version up to this one.
+// The newest .fapx bitstream version this library writes (each stream is labelled with the
+// lowest version that holds what it uses: a default stream is 2.2, a visually bounded
+// patterns-only one 2.3). It reads every stream of the same major version and a minor
+// version up to this one.
 Version bitstream_version();
 // The hash that names the built-in codebook in streams (64-bit FNV-1a of its .fapp bytes).
 std::uint64_t default_codebook_hash();

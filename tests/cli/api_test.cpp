@@ -98,7 +98,8 @@ TEST(Api, EncoderGivesTheLibrarysBytesAndDecoderItsFrames) {
   EXPECT_EQ(info.fap_quant, 2);
   EXPECT_EQ(info.codebook_hash, fapx::api::default_codebook_hash());
   EXPECT_EQ(info.version.major, fapx::api::bitstream_version().major);
-  EXPECT_EQ(info.version.minor, fapx::api::bitstream_version().minor);
+  EXPECT_EQ(info.version.minor, 2);  // the lowest that holds codebook_check
+  EXPECT_LE(info.version.minor, fapx::api::bitstream_version().minor);
   expect_same_frames(fapx::api::decode(bytes), reference.track);
 }
 
