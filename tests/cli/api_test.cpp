@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "codec/codec.h"
+#include "codec/frame_syntax.h"
+#include "codec/visual_bound.h"
 #include "common/test_data.h"
 #include "core/fap_file.h"
 #include "fapx/fapx.h"
@@ -121,6 +123,19 @@ TEST(Api, PatternsOnlyKeepsTheVisualBoundByDefault) {
   const std::vector<std::uint8_t> with_bound =
       fapx::encode_track(internal, fapx::default_codebook(), bounded);
   EXPECT_EQ(fapx::api::encode(track, options), with_bound);
+  // Its regions have steps of their own (bitstream 2.3), which the stream info reports.
+  fapx::api::Decoder decoder("s",
+                             [](const fapx::api::Frame&, long, const fapx::api::FrameStats&) {});
+  decoder.feed(with_bound);
+  decoder.finish();
+  ASSERT_TRUE(decoder.has_info());
+  EXPECT_EQ(decoder.info().version.minor, 3);
+  EXPECT_EQ(decoder.info().fap_quant, 1);
+  EXPECT_EQ(decoder.info().region_quant,
+            fapx::codec::region_quant_for(
+                fapx::codec::make_coding_params(fapx::default_codebook(), 0, 1, 0, false, {}, "t"),
+                *bounded.visual_model, fapx::kDefaultMaxVisualError));
+  EXPECT_GT(decoder.info().region_quant, 1);
 
   options.max_visual_error = 0;
   fapx::EncodeOptions unbounded;
