@@ -213,4 +213,75 @@ inline std::vector<double> region_visual_errors(const Track& input, const Track&
   return worst;
 }
 
+// Per frame, the worst vertex error of the whole face (mm) in the linear model: the
+// displacements of decoded - input summed vertex by vertex over every low-level FAP of the
+// input but head rotation (48-50), straight from the influence lists.
+inline std::vector<double> face_visual_errors(const Track& input, const Track& decoded,
+                                              const VisualModel& model) {
+  std::vector<double> worst(input.frames.size(), 0.0);
+  for (std::size_t f = 0; f < input.frames.size(); ++f) {
+    const FapFrame& a = input.frames[f];
+    const FapFrame& b = decoded.frames[f];
+    std::vector<double> d(3 * model.vertex_count, 0.0);
+    for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
+      if ((fap >= 48 && fap <= 50) || !a.has(fap)) continue;
+      const double e = b.get(fap) - a.get(fap);
+      for (const VisualInfluence& v : model.influence[static_cast<std::size_t>(fap - 1)]) {
+        d[3 * v.vertex] += e * v.dx;
+        d[3 * v.vertex + 1] += e * v.dy;
+        d[3 * v.vertex + 2] += e * v.dz;
+      }
+    }
+    for (std::uint32_t v = 0; v < model.vertex_count; ++v)
+      worst[f] = std::max(worst[f], std::hypot(d[3 * v], d[3 * v + 1], d[3 * v + 2]));
+  }
+  return worst;
+}
+
+// Per frame, how far rounding the input to the quantiser steps (fap_quant 1) may take the
+// whole face of a bounded stream beyond the bound (codec/visual_bound.h: a region is held to
+// the bound, or to where the frame's error so far and its own rounding already take a
+// vertex): max over vertices of the sum, over the codebook's regions (FAPs as
+// region_visual_errors() assigns them) and the plain FAPs but head rotation, of the length
+// of the group's rounding, sum of (step x round(value / step) - value) x displacement.
+inline std::vector<double> face_rounding_mm(const Track& input, const Codebook& codebook,
+                                            const VisualModel& model) {
+  // The group of each FAP: its region's index, else the plain FAPs' (-1: not counted).
+  std::vector<int> group(kFapCount + 1, -1);
+  int groups = 0;
+  for (const PatternRegion& region : codebook.regions) {
+    if (region.patterns.empty()) continue;
+    for (int fap : region.faps)
+      if (group[static_cast<std::size_t>(fap)] < 0) group[static_cast<std::size_t>(fap)] = groups;
+    ++groups;
+  }
+  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
+    if (group[static_cast<std::size_t>(fap)] < 0 && (fap < 48 || fap > 50))
+      group[static_cast<std::size_t>(fap)] = groups;
+  ++groups;
+  std::vector<double> worst(input.frames.size(), 0.0);
+  for (std::size_t f = 0; f < input.frames.size(); ++f) {
+    const FapFrame& a = input.frames[f];
+    std::vector<double> r(model.vertex_count, 0.0);
+    for (int g = 0; g < groups; ++g) {
+      std::vector<double> d(3 * model.vertex_count, 0.0);
+      for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
+        if (group[static_cast<std::size_t>(fap)] != g || !a.has(fap)) continue;
+        const double step = fap_info(fap).quant_step;
+        const double e = step * std::round(a.get(fap) / step) - a.get(fap);
+        if (e == 0) continue;
+        for (const VisualInfluence& v : model.influence[static_cast<std::size_t>(fap - 1)]) {
+          d[3 * v.vertex] += e * v.dx;
+          d[3 * v.vertex + 1] += e * v.dy;
+          d[3 * v.vertex + 2] += e * v.dz;
+        }
+      }
+      for (std::uint32_t v = 0; v < model.vertex_count; ++v)
+        r[v] += std::hypot(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
+    }
+    for (double x : r) worst[f] = std::max(worst[f], x);
+  }
+  return worst;
+}
+
 }  // namespace fapx::testing
