@@ -3,11 +3,15 @@
 // rep_level, the region's error is looked at on the face (core/visual_model.h), and a region
 // that leaves a vertex further than the bound from where the input puts it gets the residual
 // it needs, the cheapest in bits + lambda x distortion that brings it within the bound. The
-// bound holds for the whole face, not only region by region: regions move shared vertices
-// (upper_lip, corner_lip and jaw all move the mouth's), so each frame keeps the error that
-// the regions already carried leave at each vertex (and the plain FAPs' rounding, head
-// rotation 48-50 aside), and region k is held to the bound on its error plus that one. The
-// codec takes the face's displacements as plain data: it does not know the face.
+// bound holds for the whole face in the linear model, not only region by region: regions
+// move shared vertices (upper_lip, corner_lip and jaw all move the mouth's), so each frame
+// keeps the error that the regions already carried leave at each vertex (with the plain
+// FAPs' rounding; head rotation, 48-50, stays outside the bound), and each region is held
+// to the bound both on its own error and on its error plus that one. Where the frame's
+// error so far and the region's own rounding (its FAPs at their quantised input) already
+// take a vertex beyond the bound, the sum there is held to no more than that: so the whole
+// face is within the bound or beyond it by no more than the input's rounding to the steps.
+// The codec takes the face's displacements as plain data: it does not know the face.
 #pragma once
 
 #include <array>
@@ -44,13 +48,15 @@ class VisualBound {
 
   // Active region k of the frame being coded with the models and state of `state`, its
   // pattern and rep_level chosen in rs (mode none), called for the frame's regions in
-  // codebook order: keeps mode none when the region's error plus the error that the frame's
-  // earlier regions and plain FAPs leave (begin_frame()) is within the bound at each of the
-  // region's vertices, else sets rs.mode and the residuals coded[i] of the region's masked
-  // FAPs to the cheapest residual (bits + lambda x distortion) that brings that sum within
-  // the bound (or, when even the quantised input does not, the one closest to it). Then adds
-  // the region's error as it will decode to the frame's. Returns the worst vertex of the sum
-  // over the region's vertices (at most it, when mode none is well within).
+  // codebook order after begin_frame(): keeps mode none when, at each of the region's
+  // vertices, its error is within the bound and so is its error plus the error that the
+  // frame's earlier regions and plain FAPs leave there (or, where those and the region's own
+  // rounding already take the vertex beyond the bound, no further than their sum); else sets
+  // rs.mode and the residuals coded[i] of the region's masked FAPs to the cheapest residual
+  // (bits + lambda x distortion) that brings it within (or, when even the quantised input
+  // does not, the mode closest to it). Then adds the region's error as it will decode to
+  // the frame's. Returns the worst vertex of the sum over the region's vertices (at most it,
+  // when mode none is well within).
   double carry(const CodingState& state, std::size_t k, const SearchInput& in, RegionSyntax& rs,
                std::array<std::int64_t, kFapCount>& coded);
 
