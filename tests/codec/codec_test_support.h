@@ -219,10 +219,11 @@ inline std::vector<double> region_visual_errors(const Track& input, const Track&
 inline std::vector<double> face_visual_errors(const Track& input, const Track& decoded,
                                               const VisualModel& model) {
   std::vector<double> worst(input.frames.size(), 0.0);
+  std::vector<double> d(3 * model.vertex_count);
   for (std::size_t f = 0; f < input.frames.size(); ++f) {
     const FapFrame& a = input.frames[f];
     const FapFrame& b = decoded.frames[f];
-    std::vector<double> d(3 * model.vertex_count, 0.0);
+    std::fill(d.begin(), d.end(), 0.0);
     for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
       if ((fap >= 48 && fap <= 50) || !a.has(fap)) continue;
       const double e = b.get(fap) - a.get(fap);
@@ -260,11 +261,13 @@ inline std::vector<double> face_rounding_mm(const Track& input, const Codebook& 
       group[static_cast<std::size_t>(fap)] = groups;
   ++groups;
   std::vector<double> worst(input.frames.size(), 0.0);
+  std::vector<double> r(model.vertex_count), d(3 * model.vertex_count, 0.0);
+  std::vector<std::uint32_t> touched;
   for (std::size_t f = 0; f < input.frames.size(); ++f) {
     const FapFrame& a = input.frames[f];
-    std::vector<double> r(model.vertex_count, 0.0);
+    std::fill(r.begin(), r.end(), 0.0);
     for (int g = 0; g < groups; ++g) {
-      std::vector<double> d(3 * model.vertex_count, 0.0);
+      touched.clear();
       for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
         if (group[static_cast<std::size_t>(fap)] != g || !a.has(fap)) continue;
         const double step = fap_info(fap).quant_step;
@@ -274,10 +277,15 @@ inline std::vector<double> face_rounding_mm(const Track& input, const Codebook& 
           d[3 * v.vertex] += e * v.dx;
           d[3 * v.vertex + 1] += e * v.dy;
           d[3 * v.vertex + 2] += e * v.dz;
+          touched.push_back(v.vertex);
         }
       }
-      for (std::uint32_t v = 0; v < model.vertex_count; ++v)
+      // Each touched vertex once: its length added, then its entries cleared.
+      for (const std::uint32_t v : touched) {
+        if (d[3 * v] == 0 && d[3 * v + 1] == 0 && d[3 * v + 2] == 0) continue;
         r[v] += std::hypot(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
+        d[3 * v] = d[3 * v + 1] = d[3 * v + 2] = 0;
+      }
     }
     for (double x : r) worst[f] = std::max(worst[f], x);
   }
