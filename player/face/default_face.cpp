@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/error.h"
@@ -400,6 +401,7 @@ class DefaultFace final : public MeshFace {
     std::vector<std::pair<std::uint32_t, float>> above, below;
   };
   std::vector<LipColumn> lip_columns_;
+  std::vector<float> lip_column_x_;                      // each column's neutral x, increasing
   std::vector<std::pair<std::uint32_t, float>> cavity_;  // vertex, its lower-lip share
   std::vector<std::uint32_t> tongue_;                    // the tongue's vertices
   // The teeth arcs (upper, lower): the cylinder's axis z and radius, and one vertex of the
@@ -1009,6 +1011,12 @@ void DefaultFace::build_lip_columns() {
     }
     lip_columns_.push_back(std::move(column));
   }
+  std::sort(lip_columns_.begin(), lip_columns_.end(), [&](const LipColumn& a, const LipColumn& b) {
+    return neutral_.positions[a.upper].x() < neutral_.positions[b.upper].x();
+  });
+  for (const LipColumn& column : lip_columns_) {
+    lip_column_x_.push_back(neutral_.positions[column.upper].x());
+  }
   for (std::uint32_t v = 0; v < neutral_.positions.size(); ++v) {
     if (b_.part[v] == Part::kTongue) tongue_.push_back(v);
     if (b_.part[v] != Part::kCavity) continue;
@@ -1084,30 +1092,41 @@ void DefaultFace::resolve_lips(std::vector<Eigen::Vector3f>& positions) const {
     float& x = positions[v].x();
     x = std::clamp(x, -kTongueSide, kTongueSide);
   }
-  // The tongue stays behind the lips where they are closed: a tongue vertex that comes in
-  // front of the lips (and of the skin just below them) is pressed flat against them from
-  // inside, or, where its column's lips are open, squeezed into the opening between them
-  // (it slides over the lower lip and under the upper).
+  // The tongue stays behind the lips where they are closed: no tongue vertex comes further
+  // forward than kTongueBehind behind the lips (and the skin just below them), except
+  // through the opening between them, and there at most kThroughOpening times the
+  // opening's half height (less kOpening and half of kTongueThinnest: `inner`). Across x the limit
+  // and the half height are the lower envelopes of the columns' values with slopes kLimitSlope and
+  // kMarginSlope (never more than a column allows, so nothing passes closed lips; the lips' depth
+  // and opening change steeply towards the corners, and a tongue sliding sideways along them would
+  // otherwise be pushed as steeply). Everything is continuous in the positions, so the
+  // tongue moves continuously with every FAP (spec/face.md, "Continuity"): as the lips
+  // part, it comes out through them gradually instead of all at once.
   constexpr float kTongueBehind = 0.012f, kOpening = 0.004f, kTongueThinnest = 0.01f;
-  for (const std::uint32_t v : tongue_) {
-    Eigen::Vector3f& p = positions[v];
-    const auto nearest = std::min_element(
-        lip_columns_.begin(), lip_columns_.end(), [&](const LipColumn& a, const LipColumn& b) {
-          return std::abs(neutral_.positions[a.upper].x() - p.x()) <
-                 std::abs(neutral_.positions[b.upper].x() - p.x());
-        });
-    if (nearest == lip_columns_.end()) break;
-    float limit = std::min(positions[nearest->upper].z(), positions[nearest->lower].z());
-    for (const auto& [row, h] : nearest->below) {
-      if (h < 0.1f) limit = std::min(limit, positions[row].z());
+  constexpr float kThroughOpening = 4.0f, kLimitSlope = 1.0f, kMarginSlope = 0.5f;
+  if (!lip_columns_.empty()) {
+    thread_local std::vector<Eigen::Vector3f> lips;  // per column: upper y, lower y, limit z
+    lips.resize(lip_columns_.size());
+    for (size_t c = 0; c < lip_columns_.size(); ++c) {
+      const LipColumn& column = lip_columns_[c];
+      float limit = std::min(positions[column.upper].z(), positions[column.lower].z());
+      for (const auto& [row, h] : column.below) {
+        if (h < 0.1f) limit = std::min(limit, positions[row].z());
+      }
+      lips[c] = {positions[column.upper].y(), positions[column.lower].y(), limit - kTongueBehind};
     }
-    limit -= kTongueBehind;
-    if (p.z() <= limit) continue;
-    const float upper = positions[nearest->upper].y(), lower = positions[nearest->lower].y();
-    if (upper - lower > 2.0f * kOpening + kTongueThinnest) {
-      p.y() = std::clamp(p.y(), lower + kOpening, upper - kOpening);  // squeezed through
-    } else {
-      p.z() = limit;  // pressed against the closed lips
+    for (const std::uint32_t v : tongue_) {
+      Eigen::Vector3f& p = positions[v];
+      float limit = std::numeric_limits<float>::max();
+      float half = std::numeric_limits<float>::max();  // the opening's half height
+      for (size_t c = 0; c < lips.size(); ++c) {
+        const float dx = std::abs(p.x() - lip_column_x_[c]);
+        limit = std::min(limit, lips[c].z() + kLimitSlope * dx);
+        half = std::min(half, 0.5f * (lips[c].x() - lips[c].y()) + kMarginSlope * dx);
+      }
+      // Inside the opening, less kOpening and half of kTongueThinnest from each lip.
+      const float inner = std::max(0.0f, half - kOpening - 0.5f * kTongueThinnest);
+      p.z() = std::min(p.z(), limit + kThroughOpening * inner);
     }
   }
   // The cavity opens at least as far as the lips: its floor goes down with the lowest
@@ -1133,16 +1152,15 @@ void DefaultFace::resolve_lips(std::vector<Eigen::Vector3f>& positions) const {
   constexpr float kBagHalfWidth = 0.22f, kBagReach = 0.33f;
   const float out_left = std::min(beyond_left, kBagReach - kBagHalfWidth);
   const float out_right = std::min(beyond_right, kBagReach - kBagHalfWidth);
-  if (out_left > 0.0f || out_right > 0.0f) {
-    for (const auto& [v, share] : cavity_) {
-      float& x = positions[v].x();
-      const float rest = neutral_.positions[v].x();
-      const float t = std::min(1.0f, std::abs(rest) / kBagHalfWidth);
-      x = rest > 0.0f ? std::max(x, rest + t * out_left) : std::min(x, rest - t * out_right);
-    }
+  // (Applied at every frame, also when neither side reaches out: a clamp that only starts
+  // once a lip moves out would make the bag jump.)
+  for (const auto& [v, share] : cavity_) {
+    float& x = positions[v].x();
+    const float rest = neutral_.positions[v].x();
+    const float t = std::min(1.0f, std::abs(rest) / kBagHalfWidth);
+    x = rest > 0.0f ? std::max(x, rest + t * out_left) : std::min(x, rest - t * out_right);
   }
-  if (down == 0.0f && up == 0.0f) return;
-  // ... but not below the chin.
+  // ... but not below the chin (also at every frame, for the same reason).
   const float chin = positions[feature_vertices_.at("2.1")].y() + 0.05f;
   for (const auto& [v, share] : cavity_) {
     const float rest = neutral_.positions[v].y();
@@ -1191,7 +1209,17 @@ void DefaultFace::deform_lid(const Lid& lid, const FapFrame& frame,
   // elevation on the shell; the rows between the edge and the far row spread evenly.
   const float shift = lid.sign * static_cast<float>(frame.get(lid.fap)) * fapu_.irisd;
   const float edge = radians(lid.edge_degrees);
-  const float sin_edge = std::clamp(std::sin(edge) - shift / lid.radius, -0.995f, 0.995f);
+  // Beyond kLidSteep the edge's height eases towards the shell's pole instead of reaching
+  // it: the edge runs over the top of the shell there, where a little more height is a
+  // long way round, so an exact height would move it ever faster (spec/face.md,
+  // "Continuity"). The ease keeps the slope where it reaches kLidSteep and tends to 0.995.
+  constexpr float kLidSteep = 0.9f, kLidTop = 0.995f;
+  float sin_edge = std::sin(edge) - shift / lid.radius;
+  if (std::abs(sin_edge) > kLidSteep) {
+    const float room = kLidTop - kLidSteep;
+    sin_edge = std::copysign(kLidSteep + room * std::tanh((std::abs(sin_edge) - kLidSteep) / room),
+                             sin_edge);
+  }
   float new_edge = std::asin(sin_edge);
   const float far = radians(lid.far_degrees);
   // Keep the edge short of the far row, so the shell never folds over itself.

@@ -2,6 +2,7 @@
 # directly, so its behaviour is tested without the whole CLI.
 add_executable(face_test
   candide3_test.cpp
+  continuity_test.cpp
   default_face_test.cpp
   deformation_test.cpp
   high_level_test.cpp

@@ -212,10 +212,12 @@ TEST(MouthParts, TheTongueStopsAtClosedLipsAndThrustsThroughOpenOnes) {
   const Mesh closed = deformed({{45, 1080}});
   EXPECT_GT(closed.positions[tip].z(), face().neutral().positions[tip].z());
   EXPECT_LT(closed.positions[tip].z(), closed.positions[lower_lip].z());
-  // Through open lips the tip goes by exactly value x MW forward, out of the mouth.
+  // Through open lips the tip comes out of the mouth, as far as the opening lets it
+  // (kThroughOpening x its half height): here more than half of value x MW, not all of it.
   const Mesh open = deformed({{3, 1000}, {5, -600}, {4, -300}, {44, 300}, {45, 1080}});
-  EXPECT_NEAR(open.positions[tip].z() - face().neutral().positions[tip].z(),
-              1080.0f * face().fapu().mw, 1e-4f);
+  const float forward = open.positions[tip].z() - face().neutral().positions[tip].z();
+  EXPECT_GT(forward, 0.5f * 1080.0f * face().fapu().mw);
+  EXPECT_LT(forward, 1080.0f * face().fapu().mw);
   EXPECT_GT(open.positions[tip].z(), open.positions[lower_lip].z());
 }
 
