@@ -172,6 +172,17 @@ void threshold_sweeps(Checker& c) {
   FapFrame tongue_open = open;
   tongue_open.set(45, 700);
   c.sweep(tongue_open, 4, -300, 300, 4, "lips closing on a thrust tongue");
+  // The lips resting on the teeth (pushed back) while the corners slide them across the
+  // ends of the teeth arcs, and the cavity's sideways clamps with the jaw shifted.
+  FapFrame pushed = zero;
+  pushed.set(16, -500);
+  pushed.set(17, -500);
+  c.sweep(pushed, 53, -400, 600, 8, "pushed lips stretched over the teeth");
+  c.sweep(pushed, 54, -400, 600, 8, "pushed lips stretched over the teeth");
+  c.sweep(open, 15, -600, 600, 8, "jaw shifted, mouth open");
+  FapFrame open_stretched = open;
+  open_stretched.set(53, 300);
+  c.sweep(open_stretched, 15, -600, 600, 8, "jaw shifted, a corner stretched out");
   for (const int upper : {19, 20}) {
     FapFrame raised = zero;
     raised.set(upper + 2, 300);
