@@ -28,9 +28,10 @@ namespace {
 // vertices). Away from neutral the slope of a FAP is not L_k: its region grows with its
 // value (up to the stretch pi/2 x BlendedUnits::kSlope, about 1), the Shepard blend moves
 // a point between two feature points by the difference of their values, and a lip pressed
-// on the other lip carries half of it. Measured on the continuous face, the largest
-// ratio over these samples is below 2.5 (the test prints it); 4 leaves room for that and
-// still catches a jump: today's hard switches moved vertices by 10-40 x L_k x delta.
+// on the other lip carries half of it, an eye turned under a lid sinks behind it. Over
+// these samples the largest ratio is 4.4 on the default face (lip corners far out) and
+// 4.0 on CANDIDE-3 (the test prints it); 5 leaves room for that and still catches a
+// jump: the tongue's former switches moved vertices by up to 500 x L_k x delta.
 // kSlack (0.05 mm) absorbs float rounding of a whole-mesh deform.
 constexpr double kFactor = 5.0;
 constexpr double kSlack = 0.05;
