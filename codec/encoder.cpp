@@ -143,7 +143,6 @@ struct StreamEncoder::Impl {
     syntax.viseme = frame.viseme;
     syntax.expression = frame.expression;
     search->begin_frame(state);
-    if (visual_bound) visual_bound->begin_frame(codec::SearchInput{&frame.mask, &scaled, &target});
     for (std::size_t k = 0; k < params.regions.size(); ++k) {
       syntax.region[k].active = codec::region_active(params.regions[k], frame.mask);
       if (!syntax.region[k].active) continue;

@@ -53,8 +53,6 @@ VisualBound::VisualBound(const CodingParams& params, const VisualModel& model, d
       }
     }
     rv.vertices = local.size();
-    rv.face.resize(rv.vertices);
-    for (const auto& [vertex, at] : local) rv.face[at] = vertex;
     rv.w.assign(region.faps.size() * 3 * rv.vertices, 0.0f);
     rv.largest.assign(region.faps.size(), 0.0);
     for (std::size_t j = 0; j < region.faps.size(); ++j) {
@@ -73,85 +71,21 @@ VisualBound::VisualBound(const CodingParams& params, const VisualModel& model, d
     largest_region = std::max(largest_region, rv.vertices);
   }
   d_.assign(3 * largest_region, 0.0);
-  a_.assign(3 * largest_region, 0.0);
-  allowed_.assign(largest_region, 0.0);
-  face_.assign(3 * static_cast<std::size_t>(model.vertex_count), 0.0);
-  // The plain FAPs: coded at their quantised value, so their rounding is what they leave.
-  // Head rotation (48-50) is outside the bound: it turns the whole head.
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    const std::size_t i = fap_index(fap);
-    if (params.region_of[i] >= 0 || (fap >= 48 && fap <= 50) || model.influence[i].empty())
-      continue;
-    for (const VisualInfluence& v : model.influence[i])
-      if (v.vertex >= model.vertex_count)
-        throw Error("visual model of " + model.face + ": FAP " + std::to_string(fap) +
-                    " moves vertex " + std::to_string(v.vertex) + " of " +
-                    std::to_string(model.vertex_count));
-    plain_.emplace_back(i, model.influence[i]);
-  }
 }
 
-void VisualBound::begin_frame(const SearchInput& in) {
-  std::fill(face_.begin(), face_.end(), 0.0);
-  for (const auto& [i, influence] : plain_) {
-    if (!in.mask->test(i)) continue;
-    const double e = (static_cast<double>((*in.target)[i]) - (*in.scaled)[i]) * params_->step[i];
-    if (e == 0) continue;
-    for (const VisualInfluence& v : influence) {
-      face_[3 * v.vertex] += e * v.dx;
-      face_[3 * v.vertex + 1] += e * v.dy;
-      face_[3 * v.vertex + 2] += e * v.dz;
-    }
-  }
-}
-
-void VisualBound::add_to_face(std::size_t k, const std::array<std::int64_t, kFapCount>& level) {
-  const RegionVertices& rv = region_[k];
+double VisualBound::worst_of(const RegionVertices& rv, std::size_t& vertex) const {
   const std::size_t n = rv.vertices;
-  for (std::size_t m = 0; m < count_; ++m) {
-    const double e = (static_cast<double>(level[m]) - y_[m]) * step_[m];
-    if (e == 0) continue;
-    const float* w = &rv.w[j_[m] * 3 * n];
-    for (std::size_t v = 0; v < n; ++v) {
-      double* at = &face_[3 * static_cast<std::size_t>(rv.face[v])];
-      at[0] += e * w[v];
-      at[1] += e * w[n + v];
-      at[2] += e * w[2 * n + v];
-    }
-  }
-}
-
-double VisualBound::excess_of(const RegionVertices& rv, std::size_t& vertex, double& worst) const {
-  const std::size_t n = rv.vertices;
-  double worst2 = 0;
+  double worst = 0;
   vertex = 0;
-  if (!carrying_) {
-    for (std::size_t v = 0; v < n; ++v) {
-      const double x = d_[v], y = d_[n + v], z = d_[2 * n + v];
-      const double length2 = x * x + y * y + z * z;
-      if (length2 > worst2) {
-        worst2 = length2;
-        vertex = v;
-      }
-    }
-    worst = std::sqrt(worst2);
-    return worst - bound_mm_;
-  }
-  double excess = -bound_mm_;
   for (std::size_t v = 0; v < n; ++v) {
     const double x = d_[v], y = d_[n + v], z = d_[2 * n + v];
-    const double sx = x + a_[v], sy = y + a_[n + v], sz = z + a_[2 * n + v];
-    const double sum2 = sx * sx + sy * sy + sz * sz;
-    worst2 = std::max(worst2, sum2);
-    const double beyond =
-        std::max(std::sqrt(x * x + y * y + z * z) - bound_mm_, std::sqrt(sum2) - allowed_[v]);
-    if (beyond > excess) {
-      excess = beyond;
+    const double length2 = x * x + y * y + z * z;
+    if (length2 > worst) {
+      worst = length2;
       vertex = v;
     }
   }
-  worst = std::sqrt(worst2);
-  return excess;
+  return std::sqrt(worst);
 }
 
 double VisualBound::region_error_mm(std::size_t k, const std::bitset<kFapCount>& mask,
@@ -205,11 +139,9 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
     for (std::size_t a = 0; a < 3 * n; ++a) d_[a] += e * w[a];
   }
   std::size_t vertex = 0;
-  double worst = 0;
-  double excess = excess_of(rv, vertex, worst);
-  // Greedy: while a vertex is beyond what is allowed, set to its target the FAP that brings
-  // the vertex closest to where the input puts it (the region's own error there, or its sum
-  // with the frame's, whichever is further beyond); when none brings it closer, every FAP
+  double worst = worst_of(rv, vertex);
+  // Greedy: while a vertex is beyond the bound, set to its target the FAP that brings the
+  // worst vertex closest to where the input puts it; when none brings it closer, every FAP
   // not yet at its target.
   std::array<bool, kFapCount> at_target{};
   for (std::size_t m = 0; m < count_; ++m) at_target[m] = level_[m] == target_[m];
@@ -227,20 +159,10 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
     return static_cast<double>(int_cost_q8(
         state.models.residual[model_slot(i)][which][state.prev_delta_ctx[i]], level - base_[m]));
   };
-  while (excess > 0) {
-    double x = d_[vertex], y = d_[n + vertex], z = d_[2 * n + vertex];
-    double length = std::sqrt(x * x + y * y + z * z);
-    if (carrying_) {
-      const double sx = x + a_[vertex], sy = y + a_[n + vertex], sz = z + a_[2 * n + vertex];
-      const double sum = std::sqrt(sx * sx + sy * sy + sz * sz);
-      if (sum - allowed_[vertex] > length - bound_mm_) {
-        x = sx;
-        y = sy;
-        z = sz;
-        length = sum;
-      }
-    }
-    // The move that takes the vertex furthest toward the input per bit it costs.
+  while (worst > bound_mm_) {
+    const double x = d_[vertex], y = d_[n + vertex], z = d_[2 * n + vertex];
+    const double length = std::sqrt(x * x + y * y + z * z);
+    // The move that takes the worst vertex furthest toward the input per bit it costs.
     std::size_t best = count_;
     double best_score = 0;
     for (std::size_t m = 0; m < count_; ++m) {
@@ -265,17 +187,17 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
         correct(m);
         any = true;
       }
-      excess = excess_of(rv, vertex, worst);
+      worst = worst_of(rv, vertex);
       if (!any) break;  // the quantised input itself is beyond the bound
       continue;
     }
     correct(best);
-    excess = excess_of(rv, vertex, worst);
+    worst = worst_of(rv, vertex);
   }
   // Then as little residual as keeps the bound: each residual in turn, the largest first,
   // tried at 0 and at the largest magnitude of each smaller class of int() (spec 5.3: the
   // bits grow with the class, not within it), the first that keeps the bound taken.
-  if (excess <= 0) {
+  if (worst <= bound_mm_) {
     std::array<std::size_t, kFapCount> by_size{};
     for (std::size_t m = 0; m < count_; ++m) by_size[m] = m;
     auto magnitude = [&](std::size_t m) {
@@ -300,18 +222,14 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
           break;  // the same class as r: no fewer bits
         const std::int64_t trial = base_[m] + sign * smaller;
         const double delta = static_cast<double>(trial - kept_level) * step_[m];
-        // The trial's vertices, d_ left as it is until the trial is taken; the first vertex
-        // beyond what is allowed ends it.
+        // The trial's worst vertex, d_ left as it is until the trial is taken; the first
+        // vertex beyond the bound ends it.
         const double bound2 = bound_mm_ * bound_mm_;
         bool within = true;
         for (std::size_t v = 0; v < n && within; ++v) {
           const double x = d_[v] + delta * w[v], y = d_[n + v] + delta * w[n + v],
                        z = d_[2 * n + v] + delta * w[2 * n + v];
           within = x * x + y * y + z * z <= bound2;
-          if (within && carrying_) {
-            const double sx = x + a_[v], sy = y + a_[n + v], sz = z + a_[2 * n + v];
-            within = sx * sx + sy * sy + sz * sz <= allowed_[v] * allowed_[v];
-          }
         }
         if (within) {
           for (std::size_t a = 0; a < 3 * n; ++a) d_[a] += delta * w[a];
@@ -320,7 +238,7 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
         }
       }
     }
-    excess = excess_of(rv, vertex, worst);
+    worst = worst_of(rv, vertex);
   }
   // Its price: mode bits, residual bits and lambda x distortion, as the searches price.
   const RegionModels& rm = state.models.region[k];
@@ -337,7 +255,6 @@ bool VisualBound::residual_for(const CodingState& state, std::size_t k, const Se
   }
   cost_q8_ = bits + static_cast<std::uint64_t>(distortion * lambda_q8_);
   error_mm_ = worst;
-  excess_mm_ = excess;
   return true;
 }
 
@@ -356,16 +273,14 @@ void VisualBound::load(std::size_t k, const SearchInput& in) {
   }
 }
 
-bool VisualBound::none_error(std::size_t k, int pattern_index, std::int64_t rep, double& error,
-                             double& excess) {
+bool VisualBound::none_error(std::size_t k, int pattern_index, std::int64_t rep, double& error) {
   const RegionTable& region = params_->regions[k];
   const RegionVertices& rv = region_[k];
   const PatternTable& pattern = region.patterns[static_cast<std::size_t>(pattern_index)];
   const std::size_t n = rv.vertices;
-  // A cheap test first: the sum of |error| x the FAP's largest displacement (plus the
-  // largest error the frame has at the region's vertices) bounds the worst vertex; the
-  // vertices are summed only when it is beyond the bound.
-  double screen = carrying_ ? a_largest_ : 0.0;
+  // A cheap test first: the sum of |error| x the FAP's largest displacement bounds the
+  // worst vertex; the vertices are summed only when it is beyond the bound.
+  double screen = 0;
   for (std::size_t m = 0; m < count_; ++m) {
     std::int64_t prediction = 0;
     if (!round_level(pattern.ratio[j_[m]] * static_cast<double>(rep), prediction)) return false;
@@ -374,7 +289,6 @@ bool VisualBound::none_error(std::size_t k, int pattern_index, std::int64_t rep,
   }
   if (screen <= bound_mm_) {
     error = screen;
-    excess = screen - bound_mm_;
     return true;
   }
   std::fill(d_.begin(), d_.begin() + static_cast<std::ptrdiff_t>(3 * n), 0.0);
@@ -385,19 +299,18 @@ bool VisualBound::none_error(std::size_t k, int pattern_index, std::int64_t rep,
     for (std::size_t a = 0; a < 3 * n; ++a) d_[a] += e * w[a];
   }
   std::size_t vertex = 0;
-  excess = excess_of(rv, vertex, error);
+  error = worst_of(rv, vertex);
   return true;
 }
 
 bool VisualBound::search_price_q8(std::size_t k, const SearchInput& in, int pattern,
                                   std::int64_t rep, double& price_q8) {
   price_q8 = 0;
-  carrying_ = false;
   load(k, in);
   if (count_ == 0 || region_[k].vertices == 0) return true;
-  double error = 0, excess = 0;
-  if (!none_error(k, pattern, rep, error, excess)) return false;
-  if (excess <= 0) return true;
+  double error = 0;
+  if (!none_error(k, pattern, rep, error)) return false;
+  if (error <= bound_mm_) return true;
   double none_distortion = 0;
   for (std::size_t m = 0; m < count_; ++m)
     none_distortion += std::fabs(static_cast<double>(base_[m]) - y_[m]) * step_[m];
@@ -414,88 +327,46 @@ bool VisualBound::search_price_q8(std::size_t k, const SearchInput& in, int patt
 double VisualBound::carry(const CodingState& state, std::size_t k, const SearchInput& in,
                           RegionSyntax& rs, std::array<std::int64_t, kFapCount>& coded) {
   const RegionVertices& rv = region_[k];
-  carrying_ = false;
   load(k, in);
   rs.mode = wire::kResidualNone;
   for (std::size_t m = 0; m < count_; ++m) coded[i_[m]] = 0;
   if (count_ == 0 || rv.vertices == 0) return 0;
-  // The frame's error so far at the region's vertices.
-  const std::size_t n = rv.vertices;
-  a_largest_ = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    const double* at = &face_[3 * static_cast<std::size_t>(rv.face[v])];
-    a_[v] = at[0];
-    a_[n + v] = at[1];
-    a_[2 * n + v] = at[2];
-    a_largest_ = std::max(a_largest_, at[0] * at[0] + at[1] * at[1] + at[2] * at[2]);
-  }
-  a_largest_ = std::sqrt(a_largest_);
-  // What each vertex is allowed: the bound, or where the frame's error so far and the
-  // region's own rounding (its FAPs at their targets) already take it beyond, their sum.
-  std::fill(d_.begin(), d_.begin() + static_cast<std::ptrdiff_t>(3 * n), 0.0);
-  for (std::size_t m = 0; m < count_; ++m) {
-    const double e = (static_cast<double>(target_[m]) - y_[m]) * step_[m];
-    if (e == 0) continue;
-    const float* w = &rv.w[j_[m] * 3 * n];
-    for (std::size_t a = 0; a < 3 * n; ++a) d_[a] += e * w[a];
-  }
-  for (std::size_t v = 0; v < n; ++v)
-    allowed_[v] = std::max(bound_mm_, std::hypot(a_[v], a_[n + v], a_[2 * n + v]) +
-                                          std::hypot(d_[v], d_[n + v], d_[2 * n + v]));
-  carrying_ = true;
   // Mode none: the pattern's prediction as it is (the residual_for() of spatial mode before
   // its first correction).
-  double none_error_mm = 0, none_excess = 0;
-  if (!none_error(k, rs.pattern, rs.rep, none_error_mm, none_excess)) {
-    carrying_ = false;
+  double none_error_mm = 0;
+  if (!none_error(k, rs.pattern, rs.rep, none_error_mm))
     return 0;  // not codable in any mode: left to the encoder's range check
-  }
-  const std::array<std::int64_t, kFapCount> none_level = base_;
-  if (none_excess <= 0) {
-    add_to_face(k, none_level);
-    carrying_ = false;
-    return none_error_mm;
-  }
-  // Beyond: the cheaper of the spatial and (inter frames) temporal residuals.
+  if (none_error_mm <= bound_mm_) return none_error_mm;
+  // Beyond the bound: the cheaper of the spatial and (inter frames) temporal residuals.
   bool have = false;
   std::uint64_t best_cost = 0;
-  double best_error = none_error_mm, best_excess = none_excess;
-  std::array<std::int64_t, kFapCount> best{}, best_level{};
+  double best_error = none_error_mm;
+  std::array<std::int64_t, kFapCount> best{};
   int best_mode = wire::kResidualNone;
   for (const bool temporal : {false, true}) {
     if (temporal && !state.have_prev) continue;
     if (!residual_for(state, k, in, rs, temporal)) continue;
-    // Within first, then the price (the first of equals: spatial); when neither is (the
-    // quantised input itself is not within the bound of the region's own error), the
-    // smaller excess, then the price.
-    const bool within = excess_mm_ <= 0;
-    const bool best_within = best_excess <= 0;
+    // Within the bound first, then the price (the first of equals: spatial); outside it
+    // (the quantised input itself is not within), the smaller error, then the price.
+    const bool within = error_mm_ <= bound_mm_;
+    const bool best_within = best_error <= bound_mm_;
     bool better = !have;
     if (have && within != best_within)
       better = within;
     else if (have && within)
       better = cost_q8_ < best_cost;
     else if (have)
-      better = excess_mm_ < best_excess || (excess_mm_ == best_excess && cost_q8_ < best_cost);
+      better = error_mm_ < best_error || (error_mm_ == best_error && cost_q8_ < best_cost);
     if (!better) continue;
     have = true;
     best_cost = cost_q8_;
     best_error = error_mm_;
-    best_excess = excess_mm_;
     best = residual_;
-    best_level = level_;
     best_mode = temporal ? wire::kResidualTemporal : wire::kResidualSpatial;
   }
-  carrying_ = false;
-  // Neither within: mode none when it is the closest.
-  if (have && best_excess > 0 && none_excess <= best_excess) have = false;
-  if (!have) {
-    add_to_face(k, none_level);
-    return none_error_mm;
-  }
+  if (!have) return none_error_mm;
   rs.mode = best_mode;
   for (std::size_t m = 0; m < count_; ++m) coded[i_[m]] = best[m];
-  add_to_face(k, best_level);
   ++regions_with_residual_;
   return best_error;
 }

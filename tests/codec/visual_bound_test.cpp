@@ -1,7 +1,7 @@
 // The visual bound of patterns-only streams (codec/visual_bound.h), on synthetic faces: every
 // region of every decoded frame within the bound, measured here by brute force from the
-// model's influence lists, regions that move the same vertex within it together, and motion
-// along a direction no pattern of the codebook has still carried.
+// model's influence lists, and motion along a direction no pattern of the codebook has still
+// carried.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -130,70 +130,6 @@ TEST(VisualBound, MotionNoPatternHasIsCarried) {
     EXPECT_EQ(with.frames_beyond, 0u) << "packet " << packet;
     EXPECT_LE(with.worst, bound + 1e-9) << "packet " << packet;
     EXPECT_GT(with.residual_bits, 0) << "packet " << packet;
-  }
-}
-
-TEST(VisualBound, RegionsThatShareAVertexAreBoundTogether) {
-  // The lips and the brows follow their first patterns but for 30 FAPU off them on FAP 8
-  // and on FAP 31, which move one vertex the same way, c mm per FAPU: c such that each
-  // region alone is within the bound as the patterns leave it (no residual), though the two
-  // together are not on some frames.
-  const Codebook codebook = testing::hand_codebook();
-  Track track;
-  track.name = "shared vertex";
-  track.fps = 25;
-  for (int f = 0; f < 100; ++f) {
-    FapFrame frame;
-    const double a = 150 * std::sin(2 * std::numbers::pi * f / 40.0);
-    const double b = 120 * std::sin(2 * std::numbers::pi * f / 55.0);
-    for (std::size_t k = 0; k < 2; ++k) {
-      const PatternRegion& region = codebook.regions[k];
-      for (std::size_t j = 0; j < region.faps.size(); ++j)
-        frame.set(region.faps[j], std::round(region.patterns[0].alpha[j] * (k == 0 ? a : b)));
-    }
-    frame.set(8, frame.get(8) + 30);
-    frame.set(31, frame.get(31) + 30);
-    track.frames.push_back(frame);
-  }
-  EncodeOptions plain;
-  plain.patterns_only = true;
-  const DecodedStream unbounded =
-      decode_stream(encode_track(track, codebook, plain), "shared vertex", &codebook);
-  double largest = 0;
-  for (std::size_t f = 0; f < track.frames.size(); ++f)
-    for (int fap : {8, 31})
-      largest = std::max(largest,
-                         std::fabs(unbounded.track.frames[f].get(fap) - track.frames[f].get(fap)));
-  ASSERT_GT(largest, 10);
-  const double bound = 1.0;
-  const auto c = static_cast<float>(0.95 * bound / largest);
-  auto model = std::make_shared<VisualModel>();
-  model->face = "one shared vertex";
-  model->vertex_count = 1;
-  for (int fap : {8, 31})
-    model->influence[static_cast<std::size_t>(fap - 1)].push_back(VisualInfluence{0, c, 0, 0});
-  // Without the bound: each region within it alone, the face beyond it on some frames.
-  for (double e : testing::region_visual_errors(track, unbounded.track, codebook, *model))
-    ASSERT_LE(e, bound);
-  std::size_t beyond = 0;
-  for (double e : testing::face_visual_errors(track, unbounded.track, *model))
-    beyond += e > 1.1 * bound;
-  ASSERT_GE(beyond, 5u);
-  const std::vector<double> rounding = testing::face_rounding_mm(track, codebook, *model);
-  for (const int beam : {kDefaultPacketSearchBeam, 0}) {  // packet search, frame by frame
-    EncodeOptions options = bounded(model, bound);
-    options.packet_search_beam = beam;
-    const Coded with = code(track, codebook, options, *model, bound);
-    EXPECT_EQ(with.frames_beyond, 0u) << "beam " << beam;
-    EXPECT_GT(with.residual_bits, 0) << "beam " << beam;
-    const DecodedStream decoded =
-        decode_stream(encode_track(track, codebook, options), "shared vertex", &codebook);
-    const std::vector<double> face = testing::face_visual_errors(track, decoded.track, *model);
-    ASSERT_EQ(face.size(), track.frames.size());
-    for (std::size_t f = 0; f < face.size(); ++f) {
-      EXPECT_LE(face[f], bound + rounding[f] + 1e-9) << "frame " << f << " beam " << beam;
-      EXPECT_LT(rounding[f], 0.1 * bound) << "frame " << f;
-    }
   }
 }
 

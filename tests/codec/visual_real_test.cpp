@@ -1,15 +1,12 @@
 // The visual bound on the real tracks (../shared/data/fap), measured on the default face's
 // visual model (player/face/visual_model.h): patterns-only at its default keeps every region
-// of every frame of every track within kDefaultMaxVisualError, and so does a tighter bound,
-// and the whole face too (the regions summed, head rotation aside; beyond the bound by no
-// more than the input's rounding to the steps); so do two of the OpenFace tracks
-// (../shared/data/openface) as `fapx import` makes them.
+// of every frame of every track within kDefaultMaxVisualError, and so does a tighter bound;
+// so do two of the OpenFace tracks (../shared/data/openface) as `fapx import` makes them.
 // A test of its own: the codec's tests do not link the face library.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <memory>
 
 #include "codec/codec.h"
@@ -23,13 +20,13 @@
 namespace fapx {
 namespace {
 
-TEST(VisualBoundRealData, EveryRegionAndTheWholeFaceOfEveryFrameWithinTheBound) {
+TEST(VisualBoundRealData, EveryRegionOfEveryFrameWithinTheBound) {
   FAPX_REQUIRE_SHARED_DATA(data);
   const auto face = make_default_face();
   const auto model = std::make_shared<const VisualModel>(build_visual_model(*face, "default"));
   long frames = 0;
   int tracks = 0;
-  double worst_without = 0, worst_face_without = 0, worst_face = 0, worst_rounding = 0;
+  double worst_without = 0;
   for (const auto& file : find_fap_files(std::array{(data / "fap").string()})) {
     const Track track = read_fap_file(file).track;
     if (track.frames.size() < 2) continue;
@@ -39,8 +36,6 @@ TEST(VisualBoundRealData, EveryRegionAndTheWholeFaceOfEveryFrameWithinTheBound) 
     plain.patterns_only = true;
     const DecodedStream unbounded =
         decode_stream(encode_track(track, default_codebook(), plain), file.string());
-    const std::vector<double> rounding =
-        testing::face_rounding_mm(track, default_codebook(), *model);
     for (double e :
          testing::region_visual_errors(track, unbounded.track, default_codebook(), *model))
       worst_without = std::max(worst_without, e);
@@ -56,27 +51,12 @@ TEST(VisualBoundRealData, EveryRegionAndTheWholeFaceOfEveryFrameWithinTheBound) 
           testing::region_visual_errors(track, decoded.track, default_codebook(), *model);
       for (std::size_t f = 0; f < errors.size(); ++f)
         ASSERT_LE(errors[f], bound + 1e-9) << file << " frame " << f << " bound " << bound;
-      const std::vector<double> whole = testing::face_visual_errors(track, decoded.track, *model);
-      for (std::size_t f = 0; f < whole.size(); ++f) {
-        ASSERT_LE(whole[f], bound + rounding[f] + 1e-9)
-            << file << " frame " << f << " bound " << bound << " (the whole face)";
-        worst_face = std::max(worst_face, whole[f]);
-      }
     }
-    for (double e : testing::face_visual_errors(track, unbounded.track, *model))
-      worst_face_without = std::max(worst_face_without, e);
-    for (double r : rounding) worst_rounding = std::max(worst_rounding, r);
   }
   EXPECT_GE(tracks, 15);
   EXPECT_GT(frames, 900);
-  // Without the bound the patterns alone leave regions and the face far beyond it; what
-  // the rounding allows beyond it is small beside it.
+  // Without the bound the patterns alone leave regions far beyond it.
   EXPECT_GT(worst_without, 4 * kDefaultMaxVisualError);
-  EXPECT_GT(worst_face_without, 4 * kDefaultMaxVisualError);
-  EXPECT_LT(worst_rounding, 0.25 * kDefaultMaxVisualError);
-  std::printf(
-      "whole face, linear model: worst %.3f mm (bounds %g and 0.5 mm), rounding up to %.3f mm\n",
-      worst_face, kDefaultMaxVisualError, worst_rounding);
 }
 
 TEST(VisualBoundRealData, OpenFaceTracksWithinTheBound) {
@@ -103,12 +83,6 @@ TEST(VisualBoundRealData, OpenFaceTracksWithinTheBound) {
     ASSERT_EQ(errors.size(), t.track.frames.size()) << t.source;
     for (std::size_t f = 0; f < errors.size(); ++f)
       ASSERT_LE(errors[f], kDefaultMaxVisualError + 1e-9) << t.source << " frame " << f;
-    const std::vector<double> whole = testing::face_visual_errors(t.track, decoded.track, *model);
-    const std::vector<double> rounding =
-        testing::face_rounding_mm(t.track, default_codebook(), *model);
-    for (std::size_t f = 0; f < whole.size(); ++f)
-      ASSERT_LE(whole[f], kDefaultMaxVisualError + rounding[f] + 1e-9)
-          << t.source << " frame " << f << " (the whole face)";
   }
 }
 
