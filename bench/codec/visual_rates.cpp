@@ -41,27 +41,29 @@ struct ElementBits {
 };
 
 Coder patterns_only_coder(const std::string& setting, std::shared_ptr<const VisualModel> model,
-                          double bound, double lambda, int quant,
+                          double bound, double lambda, int quant, int region_quant,
                           std::shared_ptr<ElementBits> elements) {
-  return {"fapx patterns-only", 1,
-          [model, bound, lambda, quant, elements](const Track& track, std::span<const std::uint8_t>,
-                                                  const std::filesystem::path& path) {
-            EncodeOptions options;
-            options.patterns_only = true;
-            options.visual_model = model;
-            options.max_visual_error = bound;
-            options.patterns_only_lambda = lambda;
-            options.quant = quant;
-            const auto bytes = encode_track(track, default_codebook(), options);
-            DecodedStream decoded = decode_stream(bytes, path.string() + " (fapx)");
-            if (!decoded.warnings.empty())
-              throw Error("fapx decoder warned: " + decoded.warnings.front());
-            for (std::size_t e = 0; e < kSyntaxElementCount; ++e)
-              elements->bits[e] += decoded.stats.element_bits[e];
-            elements->frames += static_cast<long>(track.frames.size());
-            return CoderResult{bytes.size() * 8, std::move(decoded.track)};
-          },
-          setting};
+  return {
+      "fapx patterns-only", 1,
+      [model, bound, lambda, quant, region_quant, elements](
+          const Track& track, std::span<const std::uint8_t>, const std::filesystem::path& path) {
+        EncodeOptions options;
+        options.patterns_only = true;
+        options.visual_model = model;
+        options.max_visual_error = bound;
+        options.patterns_only_lambda = lambda;
+        options.quant = quant;
+        if (model) options.region_quant = region_quant;
+        const auto bytes = encode_track(track, default_codebook(), options);
+        DecodedStream decoded = decode_stream(bytes, path.string() + " (fapx)");
+        if (!decoded.warnings.empty())
+          throw Error("fapx decoder warned: " + decoded.warnings.front());
+        for (std::size_t e = 0; e < kSyntaxElementCount; ++e)
+          elements->bits[e] += decoded.stats.element_bits[e];
+        elements->frames += static_cast<long>(track.frames.size());
+        return CoderResult{bytes.size() * 8, std::move(decoded.track)};
+      },
+      setting};
 }
 
 }  // namespace
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
     double lambda = kDefaultPatternsOnlyLambda;
     int quant = 1;
     bool frontier = false;
+    int region_quant = 0;
     for (int a = 1; a < argc; ++a) {
       const std::string arg = argv[a];
       if (arg == "--bound" && a + 1 < argc) {
@@ -84,12 +87,14 @@ int main(int argc, char** argv) {
         quant = std::atoi(argv[++a]);
       } else if (arg == "--lambda" && a + 1 < argc) {
         lambda = std::atof(argv[++a]);
+      } else if (arg == "--region-quant" && a + 1 < argc) {
+        region_quant = std::atoi(argv[++a]);
       } else if (arg == "--frontier") {
         frontier = true;
       } else if (arg.starts_with("-")) {
         std::fprintf(stderr,
                      "usage: visual_rates [DATA_DIR] [--openface DIR] [--bound MM] [--lambda L] "
-                     "[--quant Q] [--frontier]\n");
+                     "[--quant Q] [--region-quant Q] [--frontier]\n");
         return 2;
       } else {
         data = arg;
@@ -129,17 +134,19 @@ int main(int argc, char** argv) {
     for (Coder& c : baseline_coders({4, 16})) coders.push_back(std::move(c));
     const auto unbounded = std::make_shared<ElementBits>();
     const auto bounded = std::make_shared<ElementBits>();
-    coders.push_back(patterns_only_coder("no bound", nullptr, 0, lambda, 1, unbounded));
+    coders.push_back(patterns_only_coder("no bound", nullptr, 0, lambda, 1, 0, unbounded));
     char setting[64];
-    std::snprintf(setting, sizeof setting, "bound %g mm%s", bound,
-                  quant == 1 ? "" : (", Q" + std::to_string(quant)).c_str());
-    coders.push_back(patterns_only_coder(setting, model, bound, lambda, quant, bounded));
+    std::snprintf(setting, sizeof setting, "bound %g mm%s%s", bound,
+                  quant == 1 ? "" : (", Q" + std::to_string(quant)).c_str(),
+                  region_quant == 0 ? "" : (", regions Q" + std::to_string(region_quant)).c_str());
+    coders.push_back(
+        patterns_only_coder(setting, model, bound, lambda, quant, region_quant, bounded));
     // --frontier: patterns-only at other bounds, to tell which of the checks any bound meets.
     const std::vector<double> sweep = {0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.5, 2, 3, 4};
     if (frontier)
       for (double b : sweep)
         coders.push_back(patterns_only_coder("bound " + short_number(b) + " mm", model, b, lambda,
-                                             quant, std::make_shared<ElementBits>()));
+                                             quant, region_quant, std::make_shared<ElementBits>()));
     const Comparison cmp = compare_files(files, coders, meter.as_measure());
     std::filesystem::remove_all(imported);
 
