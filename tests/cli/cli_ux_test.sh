@@ -127,11 +127,12 @@ case "$case_name" in
   version)
     run 0 --version
     expect_out "^fapx [0-9]+\.[0-9]+\.[0-9]+"
-    expect_out "\.fapx bitstream: writes [0-9]+\.[0-9]+, reads [0-9]+\.0( to [0-9]+\.[0-9]+)?"
-    "$fapx" encode "$sample" -o "$tmp/s.fapx" 2>/dev/null || fail "encode failed"
+    expect_out "\.fapx bitstream: writes [0-9]+\.0( to [0-9]+\.[0-9]+)? \(each stream the lowest that holds what it uses\), reads [0-9]+\.0( to [0-9]+\.[0-9]+)?"
+    # The newest version written is the one a visually bounded patterns-only stream has.
+    "$fapx" encode "$sample" --patterns-only -o "$tmp/s.fapx" 2>/dev/null || fail "encode failed"
     written="$("$fapx" stats "$tmp/s.fapx" --json |
       python3 -c 'import json,sys; print(json.load(sys.stdin)["version"])')"
-    expect_out "writes $written,"
+    expect_out "writes [0-9]+\.0 to $written "
     ;;
   info_directory)
     run 1 info "$src/samples"
