@@ -202,6 +202,9 @@ TEST(AtomicFile, SignalsRemoveTheTemporaryAndStillEndTheProcess) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
+      // The signal's default action, as a shell gives it (a run under nohup ignores SIGHUP,
+      // and an ignored signal stays ignored: it then ends nothing, rightly).
+      ::signal(signal_number, SIG_DFL);
       write_file_atomically(folder / "out.bin", [&](std::ostream& out) {
         out << std::string(1 << 20, 'x');
         ::kill(::getpid(), signal_number);
