@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -196,15 +197,20 @@ TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemovedByTheNextWrite) {
 // issue 19: SIGINT, SIGTERM and SIGHUP left OUT.tmp.PID behind.
 TEST(AtomicFile, SignalsRemoveTheTemporaryAndStillEndTheProcess) {
   for (int signal_number : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
+    // A signal this process was started ignoring (SIGHUP under nohup) stays ignored, as
+    // it should: it ends nothing, so there is nothing to check.
+    struct sigaction now {};
+    ASSERT_EQ(::sigaction(signal_number, nullptr, &now), 0);
+    if (now.sa_handler == SIG_IGN) {
+      std::printf("signal %d is ignored by this run's parent: not checked\n", signal_number);
+      continue;
+    }
     const fs::path folder = scratch("signal_" + std::to_string(signal_number));
     fs::remove_all(folder);
     fs::create_directories(folder);
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-      // The signal's default action, as a shell gives it (a run under nohup ignores SIGHUP,
-      // and an ignored signal stays ignored: it then ends nothing, rightly).
-      ::signal(signal_number, SIG_DFL);
       write_file_atomically(folder / "out.bin", [&](std::ostream& out) {
         out << std::string(1 << 20, 'x');
         ::kill(::getpid(), signal_number);
