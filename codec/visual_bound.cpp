@@ -16,11 +16,7 @@ int region_quant_for(const CodingParams& params, const VisualModel& model, doubl
   std::vector<double> reach;  // per region FAP: QP x its largest displacement per FAPU, mm
   for (const RegionTable& region : params.regions) {
     for (const int fap : region.faps) {
-      double largest = 0;
-      for (const VisualInfluence& v : model.influence[fap_index(fap)])
-        largest = std::max(
-            largest, std::sqrt(static_cast<double>(v.dx) * v.dx + static_cast<double>(v.dy) * v.dy +
-                               static_cast<double>(v.dz) * v.dz));
+      const double largest = model.largest_displacement(fap);
       if (largest > 0) reach.push_back(largest * fap_info(fap).quant_step);
     }
   }

@@ -4,7 +4,9 @@
 // measure/ take it as plain data, so neither depends on the player.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,6 +29,16 @@ struct VisualModel {
   std::array<std::vector<VisualInfluence>, kFapCount> influence;
 
   bool empty() const { return vertex_count == 0; }
+
+  // The longest displacement of one FAPU of `fap` over the vertices it moves, mm.
+  double largest_displacement(int fap) const {
+    double largest = 0;
+    for (const VisualInfluence& v : influence[static_cast<std::size_t>(fap - 1)])
+      largest = std::max(
+          largest, std::sqrt(static_cast<double>(v.dx) * v.dx + static_cast<double>(v.dy) * v.dy +
+                             static_cast<double>(v.dz) * v.dz));
+    return largest;
+  }
 };
 
 }  // namespace fapx

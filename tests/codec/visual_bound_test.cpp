@@ -20,21 +20,7 @@
 namespace fapx {
 namespace {
 
-// A made-up face of 40 vertices: each low-level FAP moves 6 of them, by up to 0.05 mm per
-// FAPU along each axis (a seeded draw).
-std::shared_ptr<const VisualModel> synthetic_model(std::uint32_t seed) {
-  auto model = std::make_shared<VisualModel>();
-  model->face = "synthetic";
-  model->vertex_count = 40;
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<std::uint32_t> vertex(0, model->vertex_count - 1);
-  std::uniform_real_distribution<float> move(-0.05f, 0.05f);
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
-    for (int n = 0; n < 6; ++n)
-      model->influence[static_cast<std::size_t>(fap - 1)].push_back(
-          VisualInfluence{vertex(rng), move(rng), move(rng), move(rng)});
-  return model;
-}
+using testing::synthetic_visual_model;
 
 struct Coded {
   std::size_t bytes = 0;
@@ -69,7 +55,7 @@ EncodeOptions bounded(std::shared_ptr<const VisualModel> model, double bound) {
 
 TEST(VisualBound, EveryRegionOfEveryFrameWithinTheBound) {
   const Codebook codebook = testing::hand_codebook();
-  const auto model = synthetic_model(7);
+  const auto model = synthetic_visual_model(7);
   testing::SynthOptions synth;
   synth.all_faps = true;
   synth.noise = 6.0;  // off the patterns: some regions need residual
@@ -101,7 +87,7 @@ TEST(VisualBound, MotionNoPatternHasIsCarried) {
   // The lips move along FAP 8 up and FAP 9 down, a direction the hand codebook's lips
   // patterns all but miss (the best of them explains 4% of it); the brows follow a pattern.
   const Codebook codebook = testing::hand_codebook();
-  const auto model = synthetic_model(11);
+  const auto model = synthetic_visual_model(11);
   Track track;
   track.name = "unseen motion";
   track.fps = 25;
@@ -135,7 +121,7 @@ TEST(VisualBound, MotionNoPatternHasIsCarried) {
 
 TEST(VisualBound, RegionErrorIsTheWorstVertexOfTheSummedDisplacements) {
   const Codebook codebook = testing::hand_codebook();
-  const auto model = synthetic_model(3);
+  const auto model = synthetic_visual_model(3);
   const codec::CodingParams params =
       codec::make_coding_params(codebook, 0, 1, 0, false, {}, "test codebook");
   const codec::VisualBound vb(params, *model, 1.0, 0.025);
@@ -170,9 +156,9 @@ TEST(VisualBound, RegionErrorIsTheWorstVertexOfTheSummedDisplacements) {
 
 TEST(VisualBound, BadSettingsAreRefused) {
   const Codebook codebook = testing::hand_codebook();
-  EncodeOptions options = bounded(synthetic_model(1), -1);
+  EncodeOptions options = bounded(synthetic_visual_model(1), -1);
   EXPECT_THROW(StreamEncoder(TrackInfo{}, codebook, options), Error);
-  auto broken = std::make_shared<VisualModel>(*synthetic_model(1));
+  auto broken = std::make_shared<VisualModel>(*synthetic_visual_model(1));
   broken->influence[3].push_back(VisualInfluence{broken->vertex_count, 1, 0, 0});
   options = bounded(broken, 1.0);
   testing::SynthOptions synth;

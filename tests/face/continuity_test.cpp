@@ -44,14 +44,8 @@ struct Bound {
 Bound bound_of(const Face& face) {
   Bound b;
   const VisualModel model = build_visual_model(face, "face");
-  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap) {
-    double largest = 0;
-    for (const VisualInfluence& i : model.influence[static_cast<size_t>(fap - 1)]) {
-      largest = std::max(
-          largest, std::sqrt(double{i.dx} * i.dx + double{i.dy} * i.dy + double{i.dz} * i.dz));
-    }
-    b.per_fapu[static_cast<size_t>(fap - 1)] = largest;
-  }
+  for (int fap = kFirstLowLevelFap; fap <= kFapCount; ++fap)
+    b.per_fapu[static_cast<size_t>(fap - 1)] = model.largest_displacement(fap);
   b.mm_per_unit = millimetres_per_unit(face);
   return b;
 }
