@@ -52,8 +52,7 @@ fapx::EncodeOptions to_internal(const EncodeOptions& o) {
   out.patterns_only = o.patterns_only;
   out.max_visual_error = o.max_visual_error;
   if (o.patterns_only && o.max_visual_error > 0) {
-    const std::unique_ptr<fapx::Face> face =
-        o.face == "default" ? fapx::make_default_face() : fapx::load_candide3(o.face);
+    const std::unique_ptr<fapx::Face> face = fapx::make_face(o.face);
     out.visual_model =
         std::make_shared<const fapx::VisualModel>(fapx::build_visual_model(*face, o.face));
   }

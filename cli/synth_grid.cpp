@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "player/face/face.h"
 #include "player/face/pattern_grid.h"
+#include "player/face/visual_model.h"
 
 namespace fapx::cli {
 
@@ -39,7 +40,7 @@ void run_synth_grid(const SynthGridRequest& request) {
   const std::vector<std::string> face_names =
       request.faces.empty() ? std::vector<std::string>{"default"} : request.faces;
   for (const std::string& name : face_names) {
-    faces.push_back(name == "default" ? make_default_face() : load_candide3(name));
+    faces.push_back(make_face(name));
     row_labels.push_back(name == "default" ? "default"
                                            : std::filesystem::path(name).stem().string());
   }

@@ -105,7 +105,7 @@ void encode_fapx(const EncodeArgs& args) {
   options.max_visual_error = args.max_visual_error;
   options.region_quant = args.region_quant;
   if (args.patterns_only && args.max_visual_error > 0) {
-    const auto face = args.face == "default" ? make_default_face() : load_candide3(args.face);
+    const auto face = make_face(args.face);
     options.visual_model =
         std::make_shared<const VisualModel>(build_visual_model(*face, args.face));
   }

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/fap_file.h"
 #include "player/face/face.h"
+#include "player/face/visual_model.h"
 #include "player/playback/window.h"
 #include "speech/animate.h"
 #include "speech/wav.h"
@@ -62,8 +63,7 @@ void run_speak(SpeakArgs& args) {
     throw Error("fapx speak: -o is required (a .fap file, '-' for standard output), or --play");
   if (!args.wav.empty() && !args.phonemes.empty())
     throw Error("fapx speak: --wav needs text (a phoneme file's sound is its recording)");
-  const std::unique_ptr<Face> face =
-      args.face == "default" ? make_default_face() : load_candide3(args.face);
+  const std::unique_ptr<Face> face = make_face(args.face);
   const SpeakResult result = speak_to_track(request, face->high_level_tables());
 
   if (!args.output.empty()) write_fap_file(args.output, result.track);

@@ -10,6 +10,7 @@
 
 #include "player/face/face.h"
 #include "player/face/pattern_grid.h"
+#include "player/face/visual_model.h"
 #include "player/image.h"
 #include "player/raster/renderer.h"
 
@@ -53,8 +54,7 @@ int main(int argc, char** argv) {
       frame.set(std::atoi(a.substr(0, eq).c_str()), std::atof(a.substr(eq + 1).c_str()));
     }
   }
-  const auto face =
-      face_path == "default" ? fapx::make_default_face() : fapx::load_candide3(face_path);
+  const auto face = fapx::make_face(face_path);
   fapx::Mesh mesh;
   face->deform(frame, mesh);
   const fapx::Camera camera = fapx::face_camera(*face);

@@ -19,6 +19,7 @@
 #include "core/fap_table.h"
 #include "gltf/glb_reader.h"
 #include "player/face/face.h"
+#include "player/face/visual_model.h"
 #include "player/gltf/gltf_export.h"
 #include "player/image.h"
 #include "player/playback/frame_source.h"
@@ -414,8 +415,7 @@ TEST(GltfExport, Refusals) {
 // mean difference per channel (of 255).
 double look(const std::string& face_spec, std::vector<FapFrame> frames, double fps, std::size_t key,
             const std::string& name) {
-  const std::unique_ptr<Face> face =
-      face_spec == "default" ? make_default_face() : load_candide3(face_spec);
+  const std::unique_ptr<Face> face = make_face(face_spec);
   const Glb glb = export_and_read(*face, frames, fps, out_dir() / (name + ".glb"));
   Mesh mesh = face->neutral();
   mesh.positions = testing::positions_at_key(glb, key);
