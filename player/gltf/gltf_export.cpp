@@ -560,13 +560,7 @@ GltfStats run_gltf_export(const GltfExportJob& job) {
     throw UsageError("-o " + output + ": export writes a .glb (binary glTF) or a .gltf (JSON, " +
                      "its buffer in a .bin beside it)");
   }
-  SourceOptions source_options;
-  if (!job.codebook.empty())
-    source_options.codebook = std::make_shared<const Codebook>(load_codebook(job.codebook));
-  std::unique_ptr<FrameSource> source = FrameSource::open(job.input, source_options);
-  source->wait_until_complete();
-  for (const std::string& warning : source->warnings())
-    std::cerr << "fapx: warning: " << warning << "\n";
+  const std::unique_ptr<FrameSource> source = open_whole_source(job.input, job.codebook, std::cerr);
   const long total = static_cast<long>(source->available());
   const long last = job.last < 0 ? total : std::min(job.last, total);
   if (job.first >= last) {

@@ -233,6 +233,19 @@ std::unique_ptr<FrameSource> open_fapx_bytes(const std::vector<std::uint8_t>& by
 
 }  // namespace
 
+std::unique_ptr<FrameSource> open_whole_source(const std::filesystem::path& input,
+                                               const std::filesystem::path& codebook_path,
+                                               std::ostream& warnings) {
+  SourceOptions options;
+  if (!codebook_path.empty())
+    options.codebook = std::make_shared<const Codebook>(load_codebook(codebook_path));
+  std::unique_ptr<FrameSource> source = FrameSource::open(input, options);
+  source->wait_until_complete();
+  for (const std::string& warning : source->warnings())
+    warnings << "fapx: warning: " << warning << "\n";
+  return source;
+}
+
 std::unique_ptr<FrameSource> FrameSource::open(const std::filesystem::path& path,
                                                const SourceOptions& options) {
   if (path == "-") return open_live(path, options);

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,6 +51,13 @@ class FrameSource {
   // Blocks until complete(); then throws the live reader's error, if any.
   virtual void wait_until_complete() = 0;
 };
+
+// The whole of a track or stream, for the headless verbs (render, export): opened with the
+// .fapp codebook at codebook_path (empty: only the built-in one), read to its end, and the
+// decoder's warnings written to `warnings`, a line each.
+std::unique_ptr<FrameSource> open_whole_source(const std::filesystem::path& input,
+                                               const std::filesystem::path& codebook_path,
+                                               std::ostream& warnings);
 
 // Frames kept in memory: filled at once (a file), or while playing by a reading thread (a
 // live stream; a network receiver is one more subclass). The reading thread runs the

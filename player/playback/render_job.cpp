@@ -165,14 +165,7 @@ long run_render_job(const RenderJob& job) {
   if (kind == OutputKind::kPattern) png_name(job.output, 0);  // reject a bad pattern now
   std::optional<std::array<std::uint8_t, 3>> background;
   if (!job.background.empty()) background = parse_background(job.background);
-  SourceOptions source_options;
-  if (!job.codebook.empty()) {
-    source_options.codebook = std::make_shared<const Codebook>(load_codebook(job.codebook));
-  }
-  std::unique_ptr<FrameSource> source = FrameSource::open(job.input, source_options);
-  source->wait_until_complete();
-  for (const std::string& warning : source->warnings())
-    std::cerr << "fapx: warning: " << warning << "\n";
+  const std::unique_ptr<FrameSource> source = open_whole_source(job.input, job.codebook, std::cerr);
   const long total = static_cast<long>(source->available());
   const long first = job.first;
   const long last = job.last < 0 ? total : std::min(job.last, total);
